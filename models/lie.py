@@ -1,0 +1,59 @@
+"""Lie brackets of the control fields of eq. kinem_1 and their rank (Theorems 2 and 3).
+
+[X, Y] = (dY/dz) X - (dX/dz) Y, by CasADi Jacobians. The paper's list (eq. full_vect):
+V3 = [V1, V2], V4 = [V1, V3], V5 = [V2, V3], V6 = [V1, V4]. ``brackets`` also offers the
+next level ([V2, V4], [V1, V5], [V2, V5], [V1, V6]) that the slider needs (model-notes).
+"""
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from .reduced import ReducedModel
+
+# name -> (left, right) of each bracket, built in this order from V1, V2
+BRACKETS = {
+    "V3": ("V1", "V2"),
+    "V4": ("V1", "V3"),
+    "V5": ("V2", "V3"),
+    "V6": ("V1", "V4"),
+    "V24": ("V2", "V4"),
+    "V15": ("V1", "V5"),
+    "V25": ("V2", "V5"),
+    "V16": ("V1", "V6"),
+}
+
+
+def bracket(X: ca.SX, Y: ca.SX, z: ca.SX) -> ca.SX:
+    """The Lie bracket [X, Y] of two vector fields given as expressions of z."""
+    return ca.jacobian(Y, z) @ X - ca.jacobian(X, z) @ Y
+
+
+def brackets(model: ReducedModel) -> ca.Function:
+    """``brackets(z, p) -> (V0, V1, V2, V3, ..., V16)``: the fields and their brackets."""
+    fields = {"V0": model.V0, "V1": model.V1, "V2": model.V2}
+    for name, (left, right) in BRACKETS.items():
+        fields[name] = bracket(fields[left], fields[right], model.z)
+    return ca.Function("brackets", [model.z, model.p], list(fields.values()),
+                       ["z", "p"], list(fields))
+
+
+def evaluate(model: ReducedModel, z, p=None) -> dict[str, np.ndarray]:
+    """All fields and brackets at a point, as numpy vectors."""
+    F = brackets(model)
+    p = model.parameters() if p is None else p
+    out = F(z=z, p=p)
+    return {name: np.asarray(out[name], dtype=float).ravel() for name in F.name_out()}
+
+
+def rank(vectors, rtol: float = 1e-9) -> int:
+    """Numerical rank of a set of vectors: singular values above rtol * the largest."""
+    S = np.linalg.svd(np.column_stack(vectors), compute_uv=False)
+    return int(np.sum(S > rtol * max(S[0], np.finfo(float).tiny)))
+
+
+def span_rank(model: ReducedModel, z, names=("V1", "V2", "V3", "V5"), p=None,
+              rtol: float = 1e-9) -> int:
+    """Rank of the span of the named fields at z (default: Theorem 3's V1, V2, V3, V5)."""
+    values = evaluate(model, z, p)
+    return rank([values[n] for n in names], rtol)

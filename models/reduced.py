@@ -1,0 +1,93 @@
+"""The reduced extended system on the level set of the first integrals (eq. kinem_1).
+
+    z' = V0(z) + V1(z) s' + V2(z) Omega,   z = (x, y, alpha, s),  u = (s', Omega)
+
+The level set (p_x, p_y, K) and the circulation Gamma are symbolic parameters,
+p = (p_x, p_y, K, Gamma), so one Function serves a whole Gamma sweep. The third integral is
+used in its regular form (model-notes), so Gamma = 0 is exact, with no 1/lambda anywhere.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+
+from .curves import Curve
+from .full import gyro, inertia_solve, momenta_on_level_set
+from .parameters import Parameters
+
+STATE = ("x", "y", "alpha", "s")
+CONTROLS = ("sdot", "Omega")
+PARAMS = ("px", "py", "K", "Gamma")
+
+
+@dataclass(frozen=True, eq=False)
+class ReducedModel:
+    """Symbolic reduced model of a parameter set and a mass curve.
+
+    Attributes
+    ----------
+    f : ``kinem_1(z[4], u[2], p[4]) -> zdot[4]``
+    fields : ``fields(z[4], p[4]) -> (V0[4], V1[4], V2[4])``
+    """
+
+    params: Parameters
+    curve: Curve
+    z: ca.SX = field(init=False, repr=False)
+    p: ca.SX = field(init=False, repr=False)
+    V0: ca.SX = field(init=False, repr=False)
+    V1: ca.SX = field(init=False, repr=False)
+    V2: ca.SX = field(init=False, repr=False)
+
+    def __post_init__(self):
+        prm = self.params
+        z, p = ca.SX.sym("z", 4), ca.SX.sym("p", 4)
+        x, y, alpha, s = z[0], z[1], z[2], z[3]
+        px, py, K, Gamma = p[0], p[1], p[2], p[3]
+        lam, zeta, chi = prm.rho * Gamma, prm.rho * Gamma * prm.mu, prm.rho * Gamma * prm.nu
+        xi, eta, dxi, deta = self.curve.derivatives(s)
+        c, sn = ca.cos(alpha), ca.sin(alpha)
+
+        def lift(r1, r2, r3, ds):
+            """R (r1, r2, r3, ds) with R = diag(Q A^-1, 1) (eq. kinem_1)."""
+            v1, v2, omega = inertia_solve(prm, xi, eta, r1, r2, r3)
+            return ca.vertcat(v1 * c - v2 * sn, v1 * sn + v2 * c, omega, ds)
+
+        P1, P2, P3 = momenta_on_level_set(prm, x, y, alpha, (px, py, K), lam=lam, chi=chi, zeta=zeta)
+        # u per unit control: gyro() is linear in (xi_dot, eta_dot, Omega)
+        g1 = gyro(prm, xi, eta, dxi, deta, 0.0)       # d u / d s'
+        g2 = gyro(prm, xi, eta, 0.0, 0.0, 1.0)        # d u / d Omega
+        V0 = lift(P1, P2, P3, 0.0)                     # drift
+        V1 = lift(-g1[0], -g1[1], -g1[2], 1.0)
+        V2 = lift(-g2[0], -g2[1], -g2[2], 0.0)
+        for name, value in (("z", z), ("p", p), ("V0", V0), ("V1", V1), ("V2", V2)):
+            object.__setattr__(self, name, value)
+
+    @property
+    def u(self) -> ca.SX:
+        return ca.SX.sym("u", 2)
+
+    @property
+    def f(self) -> ca.Function:
+        """``kinem_1(z, u, p) -> zdot``."""
+        u = ca.SX.sym("u", 2)
+        zdot = self.V0 + self.V1 * u[0] + self.V2 * u[1]
+        return ca.Function("kinem_1", [self.z, u, self.p], [zdot], ["z", "u", "p"], ["zdot"])
+
+    @property
+    def fields(self) -> ca.Function:
+        return ca.Function("fields", [self.z, self.p], [self.V0, self.V1, self.V2],
+                           ["z", "p"], ["V0", "V1", "V2"])
+
+    def parameters(self, level_set=None, Gamma: float | None = None) -> list[float]:
+        """The p vector: the rest level set and the parameter set's Gamma by default."""
+        Gamma = self.params.Gamma if Gamma is None else Gamma
+        level_set = self.params.replace(Gamma=Gamma).rest_level_set if level_set is None else level_set
+        return [*map(float, level_set), float(Gamma)]
+
+    def mass(self) -> ca.Function:
+        """``mass(s, sdot) -> (xi, eta, xi_dot, eta_dot)``: the curve in time, for the full model."""
+        s, sdot = ca.SX.sym("s"), ca.SX.sym("sdot")
+        xi, eta, dxi, deta = self.curve.derivatives(s)
+        return ca.Function("mass", [s, sdot], [ca.vertcat(xi, eta, dxi * sdot, deta * sdot)],
+                           ["s", "sdot"], ["mass"])

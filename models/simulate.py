@@ -1,0 +1,62 @@
+"""High-accuracy simulation of the full and reduced models under given control signals.
+
+SciPy's DOP853 (rtol <= 1e-10) on CasADi right-hand sides; piecewise-constant controls are
+integrated interval by interval so that no step straddles a jump.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import full
+from .reduced import ReducedModel
+
+
+def integrate(f, y0, t_eval, rtol: float = 1e-11, atol: float = 1e-12):
+    """Integrate y' = f(t, y) (f may return a CasADi DM) and sample it at t_eval."""
+    t_eval = np.asarray(t_eval, dtype=float)
+    sol = solve_ivp(lambda t, y: np.asarray(f(t, y), dtype=float).ravel(), (t_eval[0], t_eval[-1]),
+                    np.asarray(y0, dtype=float), method="DOP853", t_eval=t_eval,
+                    rtol=rtol, atol=atol)
+    if sol.status != 0:
+        raise RuntimeError(f"integration failed: {sol.message}")
+    return sol.t, sol.y.T
+
+
+def integrate_piecewise(f, y0, t_grid, U, samples: int = 2, rtol: float = 1e-11, atol: float = 1e-12):
+    """Integrate y' = f(y, u_k) with u = U[k] held on [t_grid[k], t_grid[k+1]].
+
+    Returns (t, y) sampled at ``samples`` points per interval (the node values included once)
+    and the node states (len(t_grid), ny).
+    """
+    t_grid, U = np.asarray(t_grid, float), np.atleast_2d(np.asarray(U, float))
+    y = np.asarray(y0, dtype=float)
+    ts, ys, nodes = [t_grid[:1]], [y[None, :]], [y]
+    for k in range(len(t_grid) - 1):
+        t_k = np.linspace(t_grid[k], t_grid[k + 1], samples + 1)
+        _, yk = integrate(lambda t, x, u=U[k]: f(x, u), y, t_k, rtol=rtol, atol=atol)
+        y = yk[-1]
+        ts.append(t_k[1:]), ys.append(yk[1:]), nodes.append(y)
+    return np.concatenate(ts), np.vstack(ys), np.vstack(nodes)
+
+
+def simulate_reduced(model: ReducedModel, z0, t_eval, controls, p=None, rtol: float = 1e-11,
+                     atol: float = 1e-12):
+    """Integrate eq. kinem_1 with controls(t) -> (s', Omega); p = (p_x, p_y, K, Gamma)."""
+    f = model.f
+    p = model.parameters() if p is None else p
+    return integrate(lambda t, z: f(z, controls(t), p), z0, t_eval, rtol, atol)
+
+
+def simulate_full_on_curve(model: ReducedModel, z0, t_eval, controls, level_set=None,
+                           rtol: float = 1e-11, atol: float = 1e-12):
+    """The full momentum-form model driven by the same (s', Omega) as the reduced model.
+
+    The body starts at z0 = (x, y, alpha, s) with momenta on ``level_set`` (default: the
+    rest level set). Returns (t, states) with states (P1, P2, P3, x, y, alpha, s).
+    """
+    x, y, alpha, s = map(float, z0)
+    level_set = model.params.rest_level_set if level_set is None else level_set
+    P0 = full.momenta_on_level_set(model.params, x, y, alpha, level_set)
+    f = full.on_curve(model.params, model.curve)
+    return integrate(lambda t, q: f(q, controls(t)), [*P0, x, y, alpha, s], t_eval, rtol, atol)

@@ -1,0 +1,63 @@
+"""The reduced model (eq. kinem_1) against the full momentum-form model, and at Gamma = 0."""
+import numpy as np
+import pytest
+
+from models import full
+from models.curves import Circle, Reciprocating, Slider
+from models.parameters import ellipse, fig3
+from models.reduced import ReducedModel
+from models.simulate import simulate_full_on_curve, simulate_reduced
+
+from smooth_signals import SmoothSignal
+
+CURVES = {"circle": Circle(0.3), "slider": Slider(0.6, (0.05, -0.02), 0.3),
+          "reciprocating": Reciprocating(0.25, -0.1)}
+
+
+@pytest.mark.parametrize("curve", CURVES.values(), ids=CURVES.keys())
+@pytest.mark.parametrize("Gamma", [0.0, 0.3, 2.0])
+def test_reduced_and_full_models_agree_under_the_same_controls(curve, Gamma):
+    rng = np.random.default_rng(7)
+    model = ReducedModel(ellipse(Gamma=Gamma), curve)
+    sdot, Omega = SmoothSignal(rng, 0.0, 1.0), SmoothSignal(rng, 0.2, 3.0)
+    controls = lambda t: [sdot(t), Omega(t)]
+    level_set = (0.1, -0.3, 0.2)        # not the rest level set: V0 is active even at Gamma = 0
+    z0 = [0.2, -0.1, 0.4, 0.1]
+    t = np.linspace(0.0, 20.0, 81)
+    _, z = simulate_reduced(model, z0, t, controls, p=[*level_set, Gamma])
+    _, q = simulate_full_on_curve(model, z0, t, controls, level_set)
+    assert np.abs(z[:, :3] - q[:, 3:6]).max() <= 1e-8
+    assert np.abs(z[:, 3] - q[:, 6]).max() <= 1e-8
+    assert np.abs(z[-1, :2] - z[0, :2]).max() > 0.05   # it moved
+
+
+def test_reduced_field_is_the_sum_of_V0_V1_V2():
+    model = ReducedModel(fig3(), Circle(0.3))
+    z, u, p = [0.1, 0.2, 0.3, 0.4], [0.7, -1.1], model.parameters()
+    V0, V1, V2 = (np.asarray(v).ravel() for v in model.fields(z, p))
+    assert np.asarray(model.f(z, u, p)).ravel() == pytest.approx(V0 + 0.7 * V1 - 1.1 * V2, abs=1e-15)
+
+
+@pytest.mark.parametrize("curve", CURVES.values(), ids=CURVES.keys())
+def test_drift_vanishes_on_the_rest_level_set_at_gamma_zero(curve):
+    model = ReducedModel(fig3().replace(Gamma=0.0), curve)
+    rng = np.random.default_rng(3)
+    for z in rng.uniform(-2, 2, (20, 4)):
+        V0 = np.asarray(model.fields(z, model.parameters())[0]).ravel()
+        assert np.abs(V0).max() == 0.0
+
+
+@pytest.mark.parametrize("curve", CURVES.values(), ids=CURVES.keys())
+def test_reduced_model_is_finite_and_continuous_as_gamma_goes_to_zero(curve):
+    model = ReducedModel(fig3(), curve)
+    z, u = [0.4, -0.3, 1.1, 0.2], [0.5, 0.8]
+
+    def f(Gamma):  # on the rest level set of each Gamma: p_x = -chi, p_y = -zeta, K = 0
+        return np.asarray(model.f(z, u, model.parameters(Gamma=Gamma))).ravel()
+
+    at0 = f(0.0)
+    assert np.all(np.isfinite(at0))
+    for Gamma in (1e-4, -1e-4, 1e-8, -1e-8):
+        # the field is smooth in Gamma: the difference shrinks linearly with Gamma
+        assert np.abs(f(Gamma) - at0).max() <= 10 * abs(Gamma)
+    assert np.abs(f(1e-4) - at0).max() > 0   # Gamma really enters

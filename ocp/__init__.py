@@ -1,0 +1,26 @@
+"""Model-agnostic direct-transcription optimal control on CasADi + IPOPT.
+
+Describe a problem with :class:`OCP`, then call :func:`solve`, or pick a
+transcription from :data:`TRANSCRIPTIONS` and call its ``solve`` method.
+"""
+
+from .collocation import CollocationScheme, DirectCollocation, collocation_scheme
+from .driver import solve
+from .guess import Guess, from_solution, linear_guess, perturb, simulate_guess
+from .mesh import Mesh
+from .multistart import multistart
+from .problem import OCP
+from .refine import refine
+from .registry import TRANSCRIPTIONS, make_transcription, solve_single
+from .shooting import MultipleShooting
+from .solution import STATUS, Solution, map_status
+from .transcription import Transcription
+from .verify import verify
+
+__all__ = [
+    "OCP", "Mesh", "Guess", "Solution", "Transcription", "MultipleShooting",
+    "DirectCollocation", "CollocationScheme", "TRANSCRIPTIONS", "STATUS",
+    "solve", "solve_single", "make_transcription", "refine", "multistart", "verify",
+    "linear_guess", "simulate_guess", "from_solution", "perturb", "collocation_scheme",
+    "map_status",
+]

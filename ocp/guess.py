@@ -1,0 +1,187 @@
+"""Initial guesses: trajectories as functions of time, independent of the grid.
+
+A :class:`Guess` holds ``state(t)`` and ``control(t)`` callables and a final
+time; a transcription samples them on its own nodes and collocation points.
+A guess built from a previous :class:`~ocp.solution.Solution` also carries the
+raw decision vector and multipliers, used as an IPOPT warm start when the new
+transcription has the same grid.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Callable, Optional
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+__all__ = ["Guess", "linear_guess", "simulate_guess", "from_solution", "perturb"]
+
+
+@dataclass(frozen=True, eq=False)
+class Guess:
+    """An initial guess of a trajectory.
+
+    Parameters
+    ----------
+    state : callable
+        ``state(t) -> (len(t), nx)`` for a 1-D array of times.
+    control : callable
+        ``control(t) -> (len(t), nu)``.
+    tf : float
+        Final time of the guess.
+    w, lam_x, lam_g : ndarray, optional
+        Primal point and multipliers of a previous solve (warm start).
+    signature : tuple, optional
+        Grid signature of the transcription `w` belongs to.
+    """
+
+    state: Callable[[np.ndarray], np.ndarray]
+    control: Callable[[np.ndarray], np.ndarray]
+    tf: float
+    w: Optional[np.ndarray] = None
+    lam_x: Optional[np.ndarray] = None
+    lam_g: Optional[np.ndarray] = None
+    signature: Optional[tuple] = None
+
+
+def _pick(lo, hi, fallback):
+    """`fallback` clipped into [lo, hi] (the fixed value where lo == hi)."""
+    return np.clip(np.broadcast_to(np.asarray(fallback, dtype=float), lo.shape), lo, hi)
+
+
+def _boundary_states(problem):
+    """Guesses of x(0) and x(tf) from the (intersected) boundary bounds."""
+    x0 = _pick(*problem.x0_bounds(), 0.0)
+    xf = _pick(*problem.xf_bounds(), x0)
+    x0 = _pick(*problem.x0_bounds(), xf)  # components only bounded at the end follow xf
+    return x0, xf
+
+
+def _constant_control(problem):
+    return _pick(problem.u_lb, problem.u_ub, 0.0)
+
+
+def _as_times(t):
+    return np.atleast_1d(np.asarray(t, dtype=float))
+
+
+def linear_guess(problem, tf: Optional[float] = None, u=None) -> Guess:
+    """Straight line between boundary states, constant control.
+
+    Parameters
+    ----------
+    problem : OCP
+        The problem; x(0) and x(tf) come from the bounds where fixed (or from a
+        finite bound, else 0), clipped to the state bounds.
+    tf : float, optional
+        Final time (default: the fixed tf or ``problem.tf_guess``).
+    u : array_like, optional
+        Constant control (default: 0 clipped to the control bounds).
+
+    Returns
+    -------
+    Guess
+    """
+    tf = float(problem.tf_initial if tf is None else tf)
+    x0, xf = _boundary_states(problem)
+    u = _constant_control(problem) if u is None else np.asarray(u, dtype=float).ravel()
+
+    def state(t):
+        s = np.clip(_as_times(t) / tf, 0.0, 1.0)[:, None]
+        return (1 - s) * x0 + s * xf
+
+    def control(t):
+        return np.tile(u, (_as_times(t).size, 1))
+
+    return Guess(state, control, tf)
+
+
+def simulate_guess(problem, control: Callable[[float], np.ndarray], tf: Optional[float] = None,
+                   x0=None, rtol: float = 1e-8, atol: float = 1e-10) -> Guess:
+    """Integrate the dynamics forward under a given control function u(t).
+
+    Parameters
+    ----------
+    problem : OCP
+    control : callable
+        ``control(t) -> (nu,)`` at a scalar time, e.g. a periodic gait.
+    tf : float, optional
+        Horizon (default: the fixed tf or ``problem.tf_guess``).
+    x0 : array_like, optional
+        Initial state (default: from the initial bounds, as in :func:`linear_guess`).
+    rtol, atol : float
+        Tolerances of the scipy integrator.
+
+    Returns
+    -------
+    Guess
+        Dense state of the simulation; the control function itself.
+    """
+    tf = float(problem.tf_initial if tf is None else tf)
+    x0 = _boundary_states(problem)[0] if x0 is None else np.asarray(x0, dtype=float).ravel()
+    f, p = problem.dynamics, problem.p
+
+    def rhs(t, x):
+        return np.asarray(f(x, np.asarray(control(t), dtype=float).ravel(), p)).ravel()
+
+    sim = solve_ivp(rhs, (0.0, tf), x0, method="DOP853", rtol=rtol, atol=atol, dense_output=True)
+    if sim.status != 0:
+        raise ValueError(f"simulation of the control guess failed: {sim.message}")
+
+    def state(t):
+        return sim.sol(np.clip(_as_times(t), 0.0, tf)).T
+
+    def control_array(t):
+        return np.array([np.asarray(control(ti), dtype=float).ravel() for ti in _as_times(t)])
+
+    return Guess(state, control_array, tf)
+
+
+def from_solution(solution) -> Guess:
+    """Warm-start guess from a previous Solution (dense state, ZOH control, multipliers)."""
+    return Guess(solution.state, solution.control, float(solution.tf), solution.w,
+                 solution.lam_x, solution.lam_g, solution.signature)
+
+
+def perturb(guess: Guess, rng: np.random.Generator, scale: float = 0.1, tf_bounds=None,
+            knots: int = 9) -> Guess:
+    """Random smooth perturbation of a guess (for multistart).
+
+    States and controls get relative noise interpolated between `knots` random
+    values over the horizon; tf is multiplied by ``exp(scale * N(0, 1))``.
+    The warm-start data are dropped.
+
+    Parameters
+    ----------
+    guess : Guess
+    rng : numpy.random.Generator
+    scale : float
+        Relative size of the perturbation.
+    tf_bounds : (float, float), optional
+        Bounds the perturbed tf is clipped to.
+    knots : int
+        Number of random knots in time.
+    """
+    tk = np.linspace(0.0, guess.tf, knots)
+    xs, us = guess.state(tk), guess.control(tk)
+    x_noise = rng.standard_normal(xs.shape) * scale * np.maximum(1.0, np.abs(xs).max(axis=0))
+    u_noise = rng.standard_normal(us.shape) * scale * np.maximum(1.0, np.abs(us).max(axis=0))
+    tf = guess.tf * float(np.exp(scale * rng.standard_normal()))
+    if tf_bounds is not None:
+        tf = float(np.clip(tf, *tf_bounds))
+    stretch = guess.tf / tf
+
+    def interp(t, noise):
+        return np.stack([np.interp(t, tk, noise[:, i]) for i in range(noise.shape[1])], axis=1)
+
+    def state(t):
+        t = _as_times(t) * stretch
+        return guess.state(t) + interp(t, x_noise)
+
+    def control(t):
+        t = _as_times(t) * stretch
+        return guess.control(t) + interp(t, u_noise)
+
+    return replace(guess, state=state, control=control, tf=tf, w=None, lam_x=None,
+                   lam_g=None, signature=None)

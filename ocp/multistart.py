@@ -1,0 +1,85 @@
+"""Globalization: solve from several seeded initial guesses, keep the best."""
+
+from __future__ import annotations
+
+from typing import Callable, Optional, Sequence
+
+import numpy as np
+
+from .guess import Guess, linear_guess, perturb
+from .refine import refine as refine_solve
+from .registry import solve_single
+from .solution import Solution
+
+__all__ = ["multistart"]
+
+
+def multistart(problem, starts: int = 4, seed: int = 0,
+               methods: Sequence[str] = ("multiple-shooting",), mesh=50,
+               guess: Optional[Guess] = None,
+               builders: Sequence[Callable[[object, np.random.Generator], Guess]] = (),
+               scale: float = 0.2, refine: bool = False, tol: float = 1e-6, max_passes: int = 5,
+               **options) -> Solution:
+    """Solve from `starts` initial guesses for every method; return the best success.
+
+    Guesses, in order: the base guess (`guess` or the linear guess), one per
+    builder ``builder(problem, rng) -> Guess``, then random perturbations of
+    the base guess (:func:`ocp.guess.perturb`), truncated to `starts`. All
+    randomness comes from ``numpy.random.default_rng(seed)``.
+
+    Parameters
+    ----------
+    problem : OCP
+    starts : int
+        Number of initial guesses (each solved with every method).
+    seed : int
+    methods : sequence of str
+        Transcriptions to run, e.g. both registered ones.
+    mesh : Mesh or int
+    guess : Guess, optional
+    builders : sequence of callables
+    scale : float
+        Relative size of the random perturbations.
+    refine, tol, max_passes
+        Refine each start (see :func:`ocp.refine.refine`).
+    **options
+        Transcription and solve options.
+
+    Returns
+    -------
+    Solution
+        The successful solution with the lowest objective (the first run if
+        none succeeded), with ``multistart``: ``starts`` (runs made),
+        ``objectives``, ``statuses``, ``methods``, ``best`` (index) and
+        ``spread`` ``{"min", "max", "relative"}`` over successful runs.
+    """
+    if starts < 1:
+        raise ValueError(f"starts must be >= 1, got {starts}")
+    rng = np.random.default_rng(seed)
+    base = linear_guess(problem) if guess is None else guess
+    guesses = [base] + [build(problem, rng) for build in builders]
+    while len(guesses) < starts:
+        guesses.append(perturb(base, rng, scale, problem.tf_bounds))
+    guesses = guesses[:starts]
+    runs, used = [], []
+    for start in guesses:
+        for method in methods:
+            if refine:
+                runs.append(refine_solve(problem, method, mesh, start, tol, max_passes, **options))
+            else:
+                runs.append(solve_single(problem, method, mesh, start, **options))
+            used.append(method)
+    good = [i for i, s in enumerate(runs) if s.success and np.isfinite(s.objective)]
+    best = min(good, key=lambda i: runs[i].objective) if good else 0
+    values = np.array([runs[i].objective for i in good])
+    low, high = (float(values.min()), float(values.max())) if good else (np.nan, np.nan)
+    runs[best].multistart = {
+        "starts": len(runs),
+        "objectives": [float(s.objective) for s in runs],
+        "statuses": [s.status for s in runs],
+        "methods": used,
+        "best": best,
+        "spread": {"min": low, "max": high,
+                   "relative": (high - low) / max(1.0, abs(low)) if good else np.nan},
+    }
+    return runs[best]

@@ -1,0 +1,60 @@
+"""Name -> transcription class registry and single-solve helpers."""
+
+from __future__ import annotations
+
+from typing import Dict, Optional, Tuple, Type
+
+from .collocation import DirectCollocation
+from .guess import Guess
+from .shooting import MultipleShooting
+from .solution import Solution
+from .transcription import Transcription
+
+__all__ = ["TRANSCRIPTIONS", "make_transcription", "split_options", "solve_single"]
+
+TRANSCRIPTIONS: Dict[str, Type[Transcription]] = {
+    MultipleShooting.name: MultipleShooting,
+    DirectCollocation.name: DirectCollocation,
+}
+
+#: Options of :meth:`Transcription.solve`.
+SOLVE_OPTIONS = ("ipopt", "verbose", "max_seconds", "verify")
+#: Options accepted by at least one transcription constructor.
+TRANSCRIPTION_OPTIONS = ("degree", "scheme", "substeps", "expand")
+
+
+def split_options(options: dict) -> Tuple[dict, dict]:
+    """Split keyword options into (transcription options, solve options)."""
+    unknown = set(options) - set(SOLVE_OPTIONS) - set(TRANSCRIPTION_OPTIONS)
+    if unknown:
+        raise TypeError(f"unknown options: {sorted(unknown)}")
+    return ({k: v for k, v in options.items() if k in TRANSCRIPTION_OPTIONS},
+            {k: v for k, v in options.items() if k in SOLVE_OPTIONS})
+
+
+def make_transcription(problem, method: str = "multiple-shooting", mesh=50, **options) -> Transcription:
+    """Instantiate a registered transcription.
+
+    Parameters
+    ----------
+    problem : OCP
+    method : str
+        A key of :data:`TRANSCRIPTIONS`.
+    mesh : Mesh or int
+    **options
+        Transcription options (``degree``, ``scheme``, ``substeps``, ``expand``);
+        those the chosen class does not use are ignored.
+    """
+    if method not in TRANSCRIPTIONS:
+        raise ValueError(f"unknown method {method!r}; choose from {sorted(TRANSCRIPTIONS)}")
+    cls = TRANSCRIPTIONS[method]
+    split_options(options)
+    kept = {k: v for k, v in options.items() if k in cls.option_names or k == "expand"}
+    return cls(problem, mesh, **kept)
+
+
+def solve_single(problem, method: str = "multiple-shooting", mesh=50,
+                 guess: Optional[Guess] = None, **options) -> Solution:
+    """Build one transcription and solve it once (options as :func:`split_options`)."""
+    build, run = split_options(options)
+    return make_transcription(problem, method, mesh, **build).solve(guess, **run)

@@ -1,0 +1,106 @@
+"""Multiple shooting: RK4 with M sub-steps per interval."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from .transcription import Transcription
+
+__all__ = ["MultipleShooting", "rk4_step"]
+
+
+def rk4_step(problem) -> ca.Function:
+    """One classical RK4 step of the dynamics augmented with the Lagrange quadrature.
+
+    Returns
+    -------
+    casadi.Function
+        ``(x, u, p, dt) -> (x_next, q)`` where ``q`` approximates the integral
+        of the Lagrange integrand over the step.
+    """
+    nx, nu, n_p = problem.nx, problem.nu, problem.n_p
+    x, u, p, dt = ca.MX.sym("x", nx), ca.MX.sym("u", nu), ca.MX.sym("p", n_p), ca.MX.sym("dt")
+
+    def rhs(state):
+        return ca.vertcat(problem.dynamics(state[:nx], u, p), problem.lagrange(state[:nx], u, p))
+
+    y = ca.vertcat(x, 0)
+    k1 = rhs(y)
+    k2 = rhs(y + dt / 2 * k1)
+    k3 = rhs(y + dt / 2 * k2)
+    k4 = rhs(y + dt * k3)
+    y_next = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return ca.Function("rk4_step", [x, u, p, dt], [y_next[:nx], y_next[nx]],
+                       ["x", "u", "p", "dt"], ["x_next", "q"])
+
+
+class MultipleShooting(Transcription):
+    """Multiple shooting with `substeps` RK4 steps per interval.
+
+    Parameters
+    ----------
+    problem : OCP
+    mesh : Mesh or int
+    substeps : int
+        RK4 steps per interval (M >= 1).
+    expand : bool
+        See :class:`~ocp.transcription.Transcription`.
+
+    Notes
+    -----
+    Path constraints are enforced at every node: at ``(x_k, u_k)`` for the
+    interval starts and at ``(x_N, u_{N-1})``. The continuity multiplier of
+    interval k estimates the costate at ``t_{k+1}``.
+    """
+
+    name = "multiple-shooting"
+    option_names = ("substeps",)
+    n_inner = 0
+
+    def __init__(self, problem, mesh, substeps: int = 1, expand: bool = True):
+        if int(substeps) != substeps or substeps < 1:
+            raise ValueError(f"substeps must be a positive integer, got {substeps}")
+        self.substeps = int(substeps)
+        self.step = rk4_step(problem)
+        super().__init__(problem, mesh, expand=expand)
+
+    def interval_kernel(self) -> ca.Function:
+        pr = self.problem
+        x, x_next = ca.MX.sym("x", pr.nx), ca.MX.sym("x_next", pr.nx)
+        u, h, p = ca.MX.sym("u", pr.nu), ca.MX.sym("h"), ca.MX.sym("p", pr.n_p)
+        z = ca.MX.sym("z", 0)
+        state, quad = x, 0
+        for _ in range(self.substeps):  # sub-steps of ONE interval, not a loop over intervals
+            state, dq = self.step(state, u, p, h / self.substeps)
+            quad += dq
+        return ca.Function("interval", [x, x_next, u, h, p, z],
+                           [state - x_next, ca.MX(0, 1), quad, pr.path(x, u, p)],
+                           ["x", "x_next", "u", "h", "p", "z"],
+                           ["defect", "collocation", "quadrature", "path"])
+
+    def dense_state(self, values, t):
+        X, U, p, M = values["X"], values["U"], self.problem.p, self.substeps
+        step = self.step
+
+        def state(times):
+            k = np.clip(np.searchsorted(t, times, side="right") - 1, 0, len(t) - 2)
+            out = np.empty((len(times), X.shape[0]))
+            for i, (ki, ti) in enumerate(zip(k, times)):
+                dt = (t[ki + 1] - t[ki]) / M
+                elapsed = ti - t[ki]
+                full = int(min(M, np.floor(elapsed / dt))) if dt > 0 else 0
+                xi = ca.DM(X[:, ki])
+                for _ in range(full):
+                    xi = step(xi, U[:, ki], p, dt)[0]
+                rest = elapsed - full * dt
+                if rest > 0:
+                    xi = step(xi, U[:, ki], p, rest)[0]
+                out[i] = np.array(xi).ravel()
+            return out
+
+        return state
+
+    def costate_points(self, values, multipliers, t):
+        return (t[1:].copy(), values["X"][:, 1:].T.copy(), values["U"].T.copy(),
+                multipliers["defect"].T.copy())

@@ -1,0 +1,169 @@
+"""The result of a solve: trajectory, status, statistics, diagnostics."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Optional
+
+import numpy as np
+
+__all__ = ["Solution", "STATUS", "map_status"]
+
+#: IPOPT ``return_status`` -> engine status (anything else is "failed").
+STATUS = {
+    "Solve_Succeeded": "solved",
+    "Solved_To_Acceptable_Level": "acceptable",
+    "Infeasible_Problem_Detected": "infeasible",
+    "Maximum_Iterations_Exceeded": "iteration_limit",
+    "Maximum_CpuTime_Exceeded": "time_limit",
+    "Maximum_WallTime_Exceeded": "time_limit",
+}
+
+
+def map_status(return_status: str) -> str:
+    """Map an IPOPT return status to one of the engine's status strings.
+
+    Parameters
+    ----------
+    return_status : str
+        ``solver.stats()["return_status"]``.
+
+    Returns
+    -------
+    str
+        One of "solved", "acceptable", "infeasible", "iteration_limit",
+        "time_limit", "failed".
+    """
+    return STATUS.get(str(return_status), "failed")
+
+
+def _jsonable(value):
+    """Recursively convert to JSON-safe builtins (non-finite floats become None)."""
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        value = float(value)
+        return value if math.isfinite(value) else None
+    if value is None or isinstance(value, str):
+        return value
+    return str(value)
+
+
+@dataclass(eq=False)
+class Solution:
+    """Solution of a transcribed OCP (also returned for failed solves).
+
+    Attributes
+    ----------
+    status : str
+        "solved", "acceptable", "infeasible", "iteration_limit", "time_limit" or "failed".
+    success : bool
+        True for "solved" and "acceptable".
+    return_status : str
+        Raw IPOPT status.
+    objective : float
+    tf : float
+        Final time.
+    t : ndarray, shape (N+1,)
+        Node times (the grid).
+    x : ndarray, shape (N+1, nx)
+        States at the nodes.
+    u : ndarray, shape (N, nu)
+        Piecewise-constant controls.
+    method : str
+        Transcription name; `options` holds its settings, `mesh` the mesh.
+    stats : dict
+        ``iterations``, ``t_build``, ``t_solve``, ``t_eval`` (seconds) and all
+        ``t_wall_*`` entries of ``solver.stats()``.
+    costate_t, costate : ndarray, shapes (N,), (N, nx)
+        Costate estimates at ``t[1:]`` from the continuity multipliers.
+    costate_points_t, costate_points : ndarray
+        Costates where the Hamiltonian is evaluated (interval ends for shooting,
+        collocation points for collocation).
+    hamiltonian : ndarray
+        ``H = L + lambda^T f`` at `costate_points_t`.
+    hamiltonian_spread : float
+        ``max(H) - min(H)`` (constant H expected for autonomous problems).
+    verification : dict
+        Independent re-simulation report, see :func:`ocp.verify.verify`.
+    history : list of dict
+        Mesh refinement passes (empty without refinement).
+    multistart : dict or None
+        Multistart report (None for a single start).
+    w, lam_x, lam_g : ndarray
+        Raw primal point and multipliers; `signature` identifies the grid.
+    """
+
+    status: str
+    success: bool
+    return_status: str
+    objective: float
+    tf: float
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    method: str
+    options: Dict[str, Any]
+    mesh: Any
+    stats: Dict[str, Any]
+    costate_t: np.ndarray = field(repr=False)
+    costate: np.ndarray = field(repr=False)
+    costate_points_t: np.ndarray = field(repr=False)
+    costate_points: np.ndarray = field(repr=False)
+    hamiltonian: np.ndarray = field(repr=False)
+    hamiltonian_spread: float = float("nan")
+    verification: Dict[str, Any] = field(default_factory=dict, repr=False)
+    history: List[Dict[str, Any]] = field(default_factory=list, repr=False)
+    multistart: Optional[Dict[str, Any]] = field(default=None, repr=False)
+    w: Optional[np.ndarray] = field(default=None, repr=False)
+    lam_x: Optional[np.ndarray] = field(default=None, repr=False)
+    lam_g: Optional[np.ndarray] = field(default=None, repr=False)
+    signature: Optional[tuple] = field(default=None, repr=False)
+    dense: Optional[Callable[[np.ndarray], np.ndarray]] = field(default=None, repr=False)
+
+    @property
+    def intervals(self) -> int:
+        """Number of mesh intervals N."""
+        return self.u.shape[0]
+
+    def state(self, t):
+        """Dense state, faithful to the transcription.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times in [0, tf] (clipped).
+
+        Returns
+        -------
+        ndarray
+            Shape (nx,) for a scalar `t`, else (len(t), nx).
+        """
+        times = np.atleast_1d(np.asarray(t, dtype=float))
+        values = self.dense(np.clip(times, 0.0, self.tf))
+        return values[0] if np.ndim(t) == 0 else values
+
+    def control(self, t):
+        """Zero-order hold control; shape (nu,) for scalar `t`, else (len(t), nu)."""
+        times = np.atleast_1d(np.asarray(t, dtype=float))
+        k = np.clip(np.searchsorted(self.t, times, side="right") - 1, 0, self.intervals - 1)
+        values = self.u[k]
+        return values[0] if np.ndim(t) == 0 else values
+
+    def to_dict(self) -> Dict[str, Any]:
+        """JSON-safe summary (arrays become lists, non-finite floats None)."""
+        keys = ("status", "success", "return_status", "objective", "tf", "t", "x", "u", "method",
+                "options", "stats", "costate_t", "costate", "hamiltonian_spread",
+                "verification", "history", "multistart")
+        out = {key: getattr(self, key) for key in keys}
+        out["mesh"] = list(self.mesh.fractions) if self.mesh is not None else None
+        return _jsonable(out)

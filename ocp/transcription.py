@@ -1,0 +1,318 @@
+"""Base class of the transcriptions: variables, bounds, guesses, NLP, solution.
+
+A subclass supplies one thing, the interval kernel (plus how to read its
+internal states back): a casadi.Function
+
+    (x_k, x_{k+1}, u_k, h_k, p, z_k) -> (defect, collocation, quadrature, path)
+
+with ``defect`` the continuity residual (nx), ``collocation`` the extra
+equations of the internal states ``z_k`` (empty for shooting), ``quadrature``
+the Lagrange integral over the interval and ``path`` the path constraints at
+the interval's points. The base class maps it over the grid with
+``Function.map(N)``; there is no Python loop over intervals.
+
+Decision vector (see :class:`~ocp.layout.Layout`): ``X`` (nx, N+1) node states,
+``Z`` (nx*n_inner, N) internal states, ``U`` (nu, N) controls, ``tf`` (0 or 1).
+Constraint vector: ``defect`` (nx, N), ``collocation`` (nx*n_inner, N),
+``path`` (ng*n_points, N), ``path_final`` (ng, 1) at the last node,
+``boundary`` (nr, 1).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Dict, Optional, Tuple
+
+import casadi as ca
+import numpy as np
+
+from .guess import Guess, linear_guess
+from .layout import Layout
+from .mesh import Mesh
+from .solution import Solution, map_status
+from .verify import verify as verify_solution
+
+__all__ = ["Transcription"]
+
+#: Defaults that keep IPOPT silent (overridden by ``verbose`` or user options).
+QUIET = {"print_level": 0, "sb": "yes"}
+#: IPOPT options for a warm start from a solution on the same grid.
+WARM_START = {
+    "warm_start_init_point": "yes",
+    "warm_start_bound_push": 1e-9,
+    "warm_start_bound_frac": 1e-9,
+    "warm_start_slack_bound_push": 1e-9,
+    "warm_start_slack_bound_frac": 1e-9,
+    "warm_start_mult_bound_push": 1e-9,
+    "mu_init": 1e-9,
+}
+
+
+class Transcription:
+    """Direct transcription of an :class:`~ocp.problem.OCP` into an IPOPT NLP.
+
+    Parameters
+    ----------
+    problem : OCP
+    mesh : Mesh or int
+        Mesh, or a number of uniform intervals.
+    expand : bool
+        Expand the interval kernel to SX before mapping (faster evaluation;
+        set False for models with nodes that cannot be expanded).
+
+    Attributes
+    ----------
+    kernel : casadi.Function
+        The interval kernel (expanded if requested).
+    w_layout, g_layout : Layout
+        Decision and constraint vector layouts.
+    nlp : dict
+        ``{"x", "p", "f", "g"}`` symbolic NLP.
+    build_seconds : float
+        Time spent building the NLP (plus solver creation, added per solve).
+
+    Notes
+    -----
+    Subclasses set `name`, `option_names`, `n_inner` and implement
+    :meth:`interval_kernel`, :meth:`inner_fractions`, :meth:`dense_state`
+    and :meth:`costate_points`.
+    """
+
+    name = ""
+    option_names: Tuple[str, ...] = ()
+    n_inner = 0
+
+    def __init__(self, problem, mesh, expand: bool = True):
+        start = time.perf_counter()
+        self.problem = problem
+        self.mesh = Mesh.coerce(mesh)
+        self.expand = bool(expand)
+        kernel = self.interval_kernel()
+        self.kernel = kernel.expand() if self.expand else kernel
+        self._build_layouts()
+        self._build_nlp()
+        self._build_bounds()
+        self._solvers: Dict[str, ca.Function] = {}
+        self.build_seconds = time.perf_counter() - start
+
+    # ----------------------------------------------------------------- hooks
+    def interval_kernel(self) -> ca.Function:
+        """Return the interval kernel (see module docstring)."""
+        raise NotImplementedError
+
+    def inner_fractions(self) -> np.ndarray:
+        """Positions in [0, 1] of the internal states within an interval, shape (n_inner,)."""
+        return np.zeros(0)
+
+    def dense_state(self, values: Dict[str, np.ndarray], t: np.ndarray):
+        """Return a callable ``state(times) -> (len(times), nx)`` for the solution."""
+        raise NotImplementedError
+
+    def costate_points(self, values, multipliers, t):
+        """Return ``(times, x, u, lam)`` where the Hamiltonian is evaluated."""
+        raise NotImplementedError
+
+    @property
+    def options(self) -> Dict[str, object]:
+        """Transcription settings (for reports and the grid signature)."""
+        return {key: getattr(self, key) for key in self.option_names}
+
+    # ------------------------------------------------------------ structure
+    @property
+    def intervals(self) -> int:
+        return self.mesh.intervals
+
+    @property
+    def signature(self) -> tuple:
+        """Identifies the grid; a warm start with multipliers requires equality."""
+        return (self.name, tuple(sorted(self.options.items())), self.mesh.fractions,
+                self.w_layout.size, self.g_layout.size)
+
+    def _build_layouts(self):
+        pr, n = self.problem, self.intervals
+        self.w_layout = Layout("w", [
+            ("X", (pr.nx, n + 1)),
+            ("Z", (pr.nx * self.n_inner, n)),
+            ("U", (pr.nu, n)),
+            ("tf", (1 if pr.free_time else 0, 1)),
+        ])
+        self.g_layout = Layout("g", [
+            ("defect", (self.kernel.size1_out(0), n)),
+            ("collocation", (self.kernel.size1_out(1), n)),
+            ("path", (self.kernel.size1_out(3), n)),
+            ("path_final", (pr.ng, 1)),
+            ("boundary", (pr.nr, 1)),
+        ])
+
+    def _build_nlp(self):
+        pr, n = self.problem, self.intervals
+        w = ca.MX.sym("w", self.w_layout.size)
+        p = ca.MX.sym("p", pr.n_p)
+        X, Z, U, T = self.w_layout.unpack(w)
+        tf = T if pr.free_time else ca.MX(pr.tf)
+        h = tf * ca.DM(self.mesh.array).T
+        defect, colloc, quad, path = self.kernel.map(n)(X[:, :n], X[:, 1:], U, h, p, Z)
+        x0, xf = X[:, 0], X[:, n]
+        objective = pr.mayer(x0, xf, tf, p) + ca.sum2(quad)
+        g = self.g_layout.pack(defect, colloc, path, pr.path(xf, U[:, n - 1], p),
+                               pr.boundary(x0, xf, tf, p))
+        self.nlp = {"x": w, "p": p, "f": objective, "g": g}
+
+    def _build_bounds(self):
+        pr, n = self.problem, self.intervals
+
+        def pack_w(x_b, x0_b, xf_b, u_b, tf_b):
+            X = np.tile(x_b[:, None], (1, n + 1))
+            X[:, 0], X[:, n] = x0_b, xf_b
+            return self.w_layout.pack_num(X=X, Z=np.tile(x_b[:, None], (self.n_inner, n)),
+                                          U=np.tile(u_b[:, None], (1, n)), tf=tf_b)
+
+        (x0_lo, x0_hi), (xf_lo, xf_hi) = pr.x0_bounds(), pr.xf_bounds()
+        self.lbw = pack_w(pr.x_lb, x0_lo, xf_lo, pr.u_lb, pr.tf_bounds[0])
+        self.ubw = pack_w(pr.x_ub, x0_hi, xf_hi, pr.u_ub, pr.tf_bounds[1])
+        n_points = self.g_layout.shapes["path"][0] // max(pr.ng, 1)
+
+        def pack_g(g_b, r_b):
+            return self.g_layout.pack_num(defect=0.0, collocation=0.0,
+                                          path=np.tile(g_b[:, None], (n_points, n)),
+                                          path_final=g_b[:, None], boundary=r_b[:, None])
+
+        self.lbg, self.ubg = pack_g(pr.g_lb, pr.r_lb), pack_g(pr.g_ub, pr.r_ub)
+
+    # ---------------------------------------------------------------- guess
+    def initial_point(self, guess: Optional[Guess] = None):
+        """Sample a guess on this grid.
+
+        Parameters
+        ----------
+        guess : Guess, optional
+            Default: :func:`~ocp.guess.linear_guess`.
+
+        Returns
+        -------
+        w0 : ndarray
+            Initial decision vector, clipped to the bounds.
+        lam_x0, lam_g0 : ndarray or None
+            Multipliers when `guess` comes from a solution on the same grid
+            (then `w0` is that solution's point).
+        """
+        pr = self.problem
+        guess = linear_guess(pr) if guess is None else guess
+        if guess.w is not None and guess.signature == self.signature:
+            return np.asarray(guess.w, float), guess.lam_x, guess.lam_g
+        tf = float(np.clip(guess.tf, *pr.tf_bounds)) if pr.free_time else pr.tf
+        nodes = tf * self.mesh.nodes
+        h = tf * self.mesh.array
+        inner = nodes[:-1, None] + h[:, None] * self.inner_fractions()[None, :]
+        mid = nodes[:-1] + 0.5 * h
+        z = (guess.state(inner.ravel()).reshape(self.intervals, self.n_inner * pr.nx)
+             if self.n_inner else np.zeros((self.intervals, 0)))
+        w0 = self.w_layout.pack_num(
+            X=guess.state(nodes).T, Z=z.T, U=guess.control(mid).reshape(self.intervals, pr.nu).T,
+            tf=tf)
+        return np.clip(w0, self.lbw, self.ubw), None, None
+
+    # ---------------------------------------------------------------- solve
+    def solver(self, ipopt: Optional[dict] = None, verbose: bool = False) -> ca.Function:
+        """The IPOPT solver for the given options (cached; creation counts as build time)."""
+        ipopt = dict(ipopt or {})
+        key = repr((sorted(ipopt.items()), bool(verbose)))
+        if key not in self._solvers:
+            start = time.perf_counter()
+            opts = {"ipopt": ipopt, "print_time": bool(verbose), "error_on_fail": False,
+                    "show_eval_warnings": bool(verbose)}
+            self._solvers[key] = ca.nlpsol(self.name.replace("-", "_") + "_nlp", "ipopt", self.nlp, opts)
+            self.build_seconds += time.perf_counter() - start
+        return self._solvers[key]
+
+    def solve(self, guess: Optional[Guess] = None, ipopt: Optional[dict] = None,
+              verbose: bool = False, max_seconds: Optional[float] = None,
+              verify: bool = True) -> Solution:
+        """Solve the NLP with IPOPT.
+
+        Parameters
+        ----------
+        guess : Guess, optional
+            Initial guess (default linear). A guess from a solution on the
+            same grid triggers an IPOPT warm start with its multipliers.
+        ipopt : dict, optional
+            IPOPT options, passed through (override the defaults).
+        verbose : bool
+            Let IPOPT print (default silent).
+        max_seconds : float, optional
+            Wall-time limit (IPOPT ``max_wall_time``).
+        verify : bool
+            Re-simulate the solution independently (:func:`ocp.verify.verify`).
+
+        Returns
+        -------
+        Solution
+            Never raises for a failed solve; see ``Solution.status``.
+        """
+        w0, lam_x0, lam_g0 = self.initial_point(guess)
+        warm = lam_x0 is not None and lam_g0 is not None
+        options = {} if verbose else dict(QUIET)
+        if warm:
+            options.update(WARM_START)
+        if max_seconds is not None:
+            options["max_wall_time"] = float(max_seconds)
+        options.update(ipopt or {})
+        solver = self.solver(options, verbose)
+        args = dict(x0=w0, p=self.problem.p, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
+        if warm:
+            args.update(lam_x0=lam_x0, lam_g0=lam_g0)
+        start = time.perf_counter()
+        try:
+            result = solver(**args)
+            stats = solver.stats()
+        except RuntimeError as err:  # evaluation errors etc.: a failed Solution, not an exception
+            result, stats = None, {"return_status": f"exception: {err}"}
+        seconds = time.perf_counter() - start
+        solution = self._make_solution(result, stats, w0, seconds)
+        if verify:
+            solution.verification = verify_solution(self.problem, solution)
+        return solution
+
+    # ------------------------------------------------------------- results
+    def _make_solution(self, result, stats, w0, seconds) -> Solution:
+        pr = self.problem
+        if result is None:
+            w = w0
+            lam_x, lam_g = np.zeros(self.w_layout.size), np.zeros(self.g_layout.size)
+            objective = float("nan")
+        else:
+            w = np.array(result["x"]).ravel()
+            lam_x, lam_g = np.array(result["lam_x"]).ravel(), np.array(result["lam_g"]).ravel()
+            objective = float(result["f"])
+        values = self.w_layout.unpack_num(w)
+        multipliers = self.g_layout.unpack_num(lam_g)
+        tf = float(values["tf"][0, 0]) if pr.free_time else pr.tf
+        t = tf * self.mesh.nodes
+        status = map_status(stats.get("return_status", ""))
+        ct, cx, cu, clam = self.costate_points(values, multipliers, t)
+        hamiltonian = self._hamiltonian(cx, cu, clam)
+        t_wall = {k: float(v) for k, v in stats.items() if k.startswith("t_wall_")}
+        solve_stats = {
+            "iterations": int(stats.get("iter_count", 0)),
+            "t_build": self.build_seconds,
+            "t_solve": t_wall.get("t_wall_total", seconds),
+            "t_eval": sum(v for k, v in t_wall.items() if k.startswith("t_wall_nlp_")),
+            "t_wall": t_wall,
+        }
+        return Solution(
+            status=status, success=status in ("solved", "acceptable"),
+            return_status=str(stats.get("return_status", "")), objective=objective, tf=tf,
+            t=t, x=values["X"].T.copy(), u=values["U"].T.copy(), method=self.name,
+            options=self.options, mesh=self.mesh, stats=solve_stats,
+            costate_t=t[1:].copy(), costate=multipliers["defect"].T.copy(),
+            costate_points_t=ct, costate_points=clam, hamiltonian=hamiltonian,
+            hamiltonian_spread=float(np.ptp(hamiltonian)) if hamiltonian.size else float("nan"),
+            w=w, lam_x=lam_x, lam_g=lam_g, signature=self.signature,
+            dense=self.dense_state(values, t))
+
+    def _hamiltonian(self, x, u, lam):
+        """``H = L + lam^T f`` at the rows of x (n, nx), u (n, nu), lam (n, nx)."""
+        pr, n = self.problem, x.shape[0]
+        f = np.array(pr.dynamics.map(n)(x.T, u.T, pr.p))
+        lagrange = np.array(pr.lagrange.map(n)(x.T, u.T, pr.p)).ravel()
+        return lagrange + np.sum(lam.T * f, axis=0)

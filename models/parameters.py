@@ -211,4 +211,4 @@ def named(name: str) -> Parameters:
     try:
         return NAMED[name]()
     except KeyError:
-        raise ParameterError(f"parameter set {name!r}: unknown (known: {', '.join(NAMED)})") from None
+        raise ParameterError(f"parameter set: unknown set {name!r} (known: {', '.join(NAMED)})") from None

@@ -62,6 +62,12 @@ class ReducedModel:
         V2 = lift(-g2[0], -g2[1], -g2[2], 0.0)
         for name, value in (("z", z), ("p", p), ("V0", V0), ("V1", V1), ("V2", V2)):
             object.__setattr__(self, name, value)
+        # body-frame velocities w = A^-1 (P - u) (eq. veloc), for the results files
+        u = ca.SX.sym("u", 2)
+        w = inertia_solve(prm, xi, eta, *(P - g1[i] * u[0] - g2[i] * u[1]
+                                           for i, P in enumerate((P1, P2, P3))))
+        object.__setattr__(self, "_velocity", ca.Function(
+            "veloc", [z, u, p], [ca.vertcat(*w), ca.vertcat(xi, eta)], ["z", "u", "p"], ["w", "mass"]))
 
     @property
     def u(self) -> ca.SX:
@@ -73,6 +79,11 @@ class ReducedModel:
         u = ca.SX.sym("u", 2)
         zdot = self.V0 + self.V1 * u[0] + self.V2 * u[1]
         return ca.Function("kinem_1", [self.z, u, self.p], [zdot], ["z", "u", "p"], ["zdot"])
+
+    @property
+    def velocity(self) -> ca.Function:
+        """``veloc(z, u, p) -> (w = (v1, v2, omega), mass = (xi, eta))`` (eq. veloc)."""
+        return self._velocity
 
     @property
     def fields(self) -> ca.Function:

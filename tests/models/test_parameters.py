@@ -96,5 +96,5 @@ def test_ellipse_added_masses_are_the_standard_ones():
 
 
 def test_unknown_named_set_is_rejected():
-    with pytest.raises(ParameterError, match=r"parameter set 'fig4': unknown"):
+    with pytest.raises(ParameterError, match=r"parameter set: unknown set 'fig4'"):
         named("fig4")

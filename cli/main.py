@@ -1,0 +1,214 @@
+"""The ``ocp`` command line: list, solve, sweep, verify, plot.
+
+Exit codes: 0 solved (or verified), 1 the solve failed or the check did not pass (a result
+is still written, with its status), 2 bad input (nothing written).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
+
+
+class InputError(Exception):
+    """Bad input from the command line; reported as one line with exit code 2."""
+
+
+def _parser() -> argparse.ArgumentParser:
+    top = argparse.ArgumentParser(
+        prog="ocp", description="Optimal control of a body in an ideal fluid with circulation, "
+        "steered by an internal mass and a rotor (Vetchanin & Kilin 2017).")
+    top.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    sub = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    sub.add_parser("list", help="named problems with a one-line description",
+                   description="List the named problems shipped in problems/.")
+
+    solve = sub.add_parser("solve", help="solve a named problem or a problem file",
+                           description="Solve NAME (see `ocp list`) or FILE.toml and write "
+                           "results/NAME/ (solution.json, trajectory.csv, controls.csv, plots).")
+    _problem_args(solve)
+    solve.add_argument("--out", type=Path, help="result folder (default results/NAME)")
+
+    sweep = sub.add_parser("sweep", help="sweep the circulation Gamma with continuation",
+                           description="Solve NAME for each Gamma of START:STOP:COUNT, each point "
+                           "warm-started from its solved neighbour; writes sweep.csv, one folder "
+                           "per point and sweep.png.")
+    _problem_args(sweep, gamma=False)
+    sweep.add_argument("--gamma", required=True, metavar="START:STOP:COUNT",
+                       help="Gamma values, e.g. -1:1:21 (passes through 0 when it is a grid point)")
+    sweep.add_argument("--jobs", type=int, default=1, help="processes (default 1)")
+    sweep.add_argument("--chains", type=int, default=1,
+                       help="independent continuation chains the grid is cut into (default 1); "
+                       "results depend on this, never on --jobs")
+    sweep.add_argument("--resume", action="store_true",
+                       help="keep points already solved in --out, recompute missing or failed ones")
+    sweep.add_argument("--out", type=Path, help="sweep folder (default results/NAME-sweep)")
+
+    verify = sub.add_parser("verify", help="re-simulate saved controls in the full model",
+                            description="Re-simulate the controls of a result (or of every point "
+                            "of a sweep) in the full momentum-form model and print the deviation "
+                            "from the saved trajectory and from the target or holding point.")
+    verify.add_argument("dir", type=Path, help="a result folder or a sweep folder")
+    verify.add_argument("--tol", type=float, default=1e-5,
+                        help="largest full-model deviation accepted (default 1e-5)")
+
+    plot = sub.add_parser("plot", help="redraw the plots of saved results",
+                          description="Redraw path/time plots of a result, or the sweep plot.")
+    plot.add_argument("dir", type=Path, help="a result folder or a sweep folder")
+    return top
+
+
+def _problem_args(p: argparse.ArgumentParser, gamma: bool = True):
+    p.add_argument("problem", metavar="NAME|FILE.toml", help="a named problem or a problem file")
+    p.add_argument("--method", choices=("multiple-shooting", "collocation"))
+    p.add_argument("--intervals", type=int, help="number of intervals N")
+    p.add_argument("--degree", type=int, help="collocation degree (1-9)")
+    if gamma:
+        p.add_argument("--gamma", type=float, help="circulation Gamma (overrides parameters.Gamma)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a problem key, e.g. bounds.sdot_max=2 or target.x=0.5 (repeatable)")
+    p.add_argument("--starts", type=int, help="number of initial guesses (multistart)")
+    p.add_argument("--refine", action="store_true", default=None, help="refine the mesh")
+    p.add_argument("--max-seconds", type=float, help="wall-time limit of each IPOPT run")
+    p.add_argument("--max-iter", type=int, help="IPOPT iteration limit")
+    p.add_argument("--verbose", action="store_true", help="let IPOPT print")
+
+
+def load_spec(args):
+    """The validated spec with --set and --gamma applied (raises ProblemError)."""
+    from problems import ProblemError, load_problem, parse_value
+
+    spec = load_problem(args.problem)
+    overrides = {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ProblemError("--set", item, "expected KEY=VALUE, e.g. bounds.sdot_max=2")
+        overrides[key.strip()] = parse_value(value.strip())
+    if getattr(args, "gamma", None) is not None and not isinstance(args.gamma, str):
+        overrides["parameters.Gamma"] = args.gamma
+    return spec.with_overrides(overrides) if overrides else spec
+
+
+def _check_settings(args):
+    for key, lo, hi in (("intervals", 2, 5000), ("degree", 1, 9), ("starts", 1, 1000),
+                        ("max_iter", 1, 10**6)):
+        value = getattr(args, key, None)
+        if value is not None and not lo <= value <= hi:
+            raise InputError(f"--{key.replace('_', '-')}: must be in [{lo}, {hi}], got {value}")
+    if getattr(args, "max_seconds", None) is not None and not args.max_seconds > 0:
+        raise InputError(f"--max-seconds: must be > 0, got {args.max_seconds}")
+
+
+def _solve_kwargs(args) -> dict:
+    return dict(method=args.method, intervals=args.intervals, degree=args.degree,
+                starts=args.starts, refine=args.refine, max_seconds=args.max_seconds,
+                max_iter=args.max_iter, verbose=args.verbose)
+
+
+def cmd_list(args) -> int:
+    from problems import load_problem, names
+
+    width = max(map(len, names()))
+    for name in names():
+        print(f"{name:<{width}}  {load_problem(name).description}")
+    return EXIT_OK
+
+
+def cmd_solve(args) -> int:
+    from problems.solve import solve
+
+    from .store import write_outcome
+
+    _check_settings(args)
+    spec = load_spec(args)
+    out = args.out or Path("results") / spec.name
+    result = solve(spec, **_solve_kwargs(args))
+    write_outcome(out, result)
+    r = result.record
+    print(f"{spec.name}: {r['status']}  objective {r['objective']:.8g}  T {r['final_time']:.6g}  "
+          f"iterations {r['iterations']}  solve {r['timings']['t_solve']:.2f}s  "
+          f"full-model deviation {r['verification'].get('full_model_max_deviation', float('nan')):.2e}")
+    if r.get("multistart"):
+        s = r["multistart"]["spread"]
+        print(f"  {r['multistart']['starts']} starts: local optima from {s['min']:.6g} to {s['max']:.6g}")
+    print(f"  wrote {out}/")
+    return EXIT_OK if r["success"] else EXIT_FAILED
+
+
+def cmd_sweep(args) -> int:
+    from .sweep import parse_grid, run_sweep
+
+    _check_settings(args)
+    if args.jobs < 1 or args.chains < 1:
+        raise InputError("--jobs and --chains: must be >= 1")
+    gammas = parse_grid(args.gamma)
+    spec = load_spec(args)
+    out = args.out or Path("results") / f"{spec.name}-sweep"
+    rows = run_sweep(spec, gammas, out, jobs=args.jobs, chains=args.chains, resume=args.resume,
+                     solve_kwargs=_solve_kwargs(args))
+    failed = [r for r in rows if not r["success"]]
+    print(f"{spec.name}: {len(rows) - len(failed)}/{len(rows)} points solved; wrote {out}/sweep.csv")
+    return EXIT_OK if not failed else EXIT_FAILED
+
+
+def cmd_verify(args) -> int:
+    from .store import verify_folder
+
+    folders = _result_folders(args.dir)
+    worst = 0.0
+    for folder in folders:
+        report = verify_folder(folder)
+        worst = max(worst, report["deviation"])
+        print(f"{folder}: full-model deviation from the saved trajectory {report['deviation']:.3e}; "
+              f"{report['goal_label']} {report['goal']:.3e}")
+    return EXIT_OK if worst <= args.tol else EXIT_FAILED
+
+
+def cmd_plot(args) -> int:
+    from .store import replot
+
+    for folder in _result_folders(args.dir, sweep_itself=True):
+        replot(folder)
+        print(f"plotted {folder}")
+    return EXIT_OK
+
+
+def _result_folders(folder: Path, sweep_itself: bool = False) -> list[Path]:
+    if (folder / "solution.json").is_file():
+        return [folder]
+    if (folder / "sweep.csv").is_file():
+        subs = sorted(p.parent for p in folder.glob("*/solution.json"))
+        return ([folder] if sweep_itself else []) + subs
+    raise InputError(f"{folder}: not a result folder (no solution.json) nor a sweep (no sweep.csv)")
+
+
+COMMANDS = {"list": cmd_list, "solve": cmd_solve, "sweep": cmd_sweep, "verify": cmd_verify,
+            "plot": cmd_plot}
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    from problems import ProblemError
+
+    try:
+        return COMMANDS[args.command](args)
+    except (ProblemError, InputError) as exc:
+        print(f"ocp {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print(f"ocp {args.command}: interrupted; finished results are kept", file=sys.stderr)
+        return 130
+    except (OSError, json.JSONDecodeError, KeyError, ValueError) as exc:
+        if args.debug:
+            raise
+        print(f"ocp {args.command}: error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,109 @@
+"""Plots of saved results (PNG and PDF). Only drawing: every number comes from the files."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+
+def _save(fig, folder: Path, stem: str):
+    for ext in ("png", "pdf"):
+        tmp = folder / f".{stem}.tmp.{ext}"
+        fig.savefig(tmp, dpi=130, bbox_inches="tight")
+        tmp.replace(folder / f"{stem}.{ext}")
+    plt.close(fig)
+
+
+def _body_outline(shell, x, y, alpha, n=60):
+    a, b = (shell["a"], shell["b"]) if shell else (0.1, 0.1)
+    th = np.linspace(0, 2 * np.pi, n)
+    xi, eta = a * np.cos(th), b * np.sin(th)
+    c, s = np.cos(alpha), np.sin(alpha)
+    return x + c * xi - s * eta, y + s * xi + c * eta
+
+
+def plot_path(folder: Path, solution: dict, traj: dict, instants: int = 4):
+    """The body's path with the rest circle (r = sigma), the disc r < sigma, outlines and mass."""
+    geo = solution["geometry"]
+    fig, ax = plt.subplots(figsize=(6.4, 5.6))
+    if geo.get("rest_radius"):
+        cx, cy = geo["rest_centre"]
+        ax.add_patch(plt.Circle((cx, cy), geo["rest_radius"], color="tab:green", alpha=0.12,
+                                label="disc r < σ (indefinite holding)"))
+        ax.add_patch(plt.Circle((cx, cy), geo["rest_radius"], fill=False, color="tab:green", lw=1.2,
+                                label="rest circle r = σ (Prop. 4.1)"))
+    ax.plot(traj["x"], traj["y"], color="tab:blue", lw=1.5, label="body centre O₁")
+    t = traj["t"]
+    for k in np.linspace(0, len(t) - 1, instants).astype(int):
+        x, y, al = traj["x"][k], traj["y"][k], traj["alpha"][k]
+        ox, oy = _body_outline(solution.get("shell"), x, y, al)
+        ax.plot(ox, oy, color="0.6", lw=0.6)
+        c, s = np.cos(al), np.sin(al)
+        mx, my = x + c * traj["xi"][k] - s * traj["eta"][k], y + s * traj["xi"][k] + c * traj["eta"][k]
+        ax.plot([x, mx], [y, my], color="tab:red", lw=0.8)
+        ax.plot(mx, my, "o", color="tab:red", ms=3)
+    goal = solution.get("target") or solution.get("point")
+    if goal:
+        ax.plot(*goal, "k*", ms=10, label="target" if "target" in solution else "holding point")
+    ax.plot(traj["x"][0], traj["y"][0], "ko", ms=4, label="start")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_title(f"{solution['name']}: {solution['status']}, T = {solution['final_time']:.4g}")
+    ax.legend(fontsize=7, loc="best")
+    _save(fig, folder, "path")
+
+
+def plot_time(folder: Path, solution: dict, traj: dict, controls: dict):
+    """States and controls against time, with their bounds."""
+    b = solution["bounds"]
+    fig, axes = plt.subplots(3, 2, figsize=(9, 7), sharex=True)
+    t = traj["t"]
+    for ax, key, label in zip(axes[:, 0], ("x", "y", "alpha"), ("x", "y", "α")):
+        ax.plot(t, traj[key])
+        ax.set_ylabel(label)
+    ax = axes[0, 1]
+    ax.plot(t, traj["s"])
+    for lim in solution.get("s_limits", []):
+        if lim is not None:
+            ax.axhline(lim, color="k", ls="--", lw=0.8)
+    ax.set_ylabel("s")
+    edges = np.append(controls["t_start"], controls["t_end"][-1:])
+    for ax, key, bound, label in ((axes[1, 1], "sdot", b["sdot_max"], "ṡ"),
+                                  (axes[2, 1], "Omega", b["Omega_max"], "Ω")):
+        ax.stairs(controls[key], edges, baseline=None)
+        ax.axhline(bound, color="k", ls="--", lw=0.8)
+        ax.axhline(-bound, color="k", ls="--", lw=0.8)
+        ax.set_ylabel(label)
+    for ax in axes[-1]:
+        ax.set_xlabel("t")
+    fig.suptitle(f"{solution['name']} ({solution['method']}): objective {solution['objective']:.6g}")
+    fig.tight_layout()
+    _save(fig, folder, "time")
+
+
+def plot_sweep(folder: Path, rows: list[dict], name: str):
+    """The optimum against Gamma, failed points marked."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    g = np.array([r["gamma"] for r in rows])
+    obj = np.array([r["objective"] if r["objective"] is not None else np.nan for r in rows], float)
+    ok = np.array([r["success"] for r in rows], bool)
+    ax.plot(g[ok], obj[ok], "o-", label="solved")
+    if (~ok).any():
+        ax.plot(g[~ok], np.where(np.isfinite(obj[~ok]), obj[~ok], np.nanmin(obj) if ok.any() else 0),
+                "rx", label="not converged")
+    ax.set_xlabel("Γ")
+    ax.set_ylabel("objective")
+    ax.set_title(f"{name}: optimum against circulation")
+    ax.legend()
+    _save(fig, folder, "sweep")
+
+
+def plot_result(folder: Path, solution: dict, traj: dict, controls: dict):
+    plot_path(folder, solution, traj)
+    plot_time(folder, solution, traj, controls)

@@ -1,0 +1,108 @@
+"""The results contract: solution.json, trajectory.csv, controls.csv, written atomically.
+
+A result folder is assembled under a temporary name beside its destination and renamed into
+place at the end, so an interrupted run leaves either a complete folder or none.
+"""
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import shutil
+import tempfile
+from importlib import metadata
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+TRAJECTORY_COLUMNS = ("t", "x", "y", "alpha", "s", "sdot", "Omega", "xi", "eta", "v1", "v2", "omega")
+CONTROL_COLUMNS = ("t_start", "t_end", "sdot", "Omega")
+
+
+def versions() -> dict:
+    try:
+        package = metadata.version("fluid-ocp")
+    except metadata.PackageNotFoundError:
+        package = "unknown"
+    return {"fluid-ocp": package, "casadi": ca.__version__, "ipopt": _ipopt_version(),
+            "numpy": np.__version__}
+
+
+def _ipopt_version() -> str:
+    """CasADi does not expose IPOPT's version; its build info names the bundled plugin."""
+    return f"bundled with casadi {ca.__version__}"
+
+
+def jsonable(value):
+    """JSON-safe copy: numpy to builtins, non-finite floats to None."""
+    if isinstance(value, dict):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    return value
+
+
+def write_text_atomic(path: Path, text: str):
+    """Write a file under a temporary name in the same folder, then rename it into place."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+def csv_text(columns, rows) -> str:
+    lines = [",".join(columns)]
+    lines += [",".join(repr(float(v)) for v in row) for row in np.atleast_2d(rows)]
+    return "\n".join(lines) + "\n"
+
+
+def read_csv(path: Path) -> dict[str, np.ndarray]:
+    with open(path, encoding="utf-8") as fh:
+        header = fh.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return {name: data[:, i] for i, name in enumerate(header)}
+
+
+@contextlib.contextmanager
+def staged_folder(dest: Path):
+    """Yield a temporary folder; on success it replaces ``dest`` in one rename."""
+    dest = Path(dest)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=".partial"))
+    try:
+        yield tmp
+        if dest.exists():
+            old = dest.with_name(f".{dest.name}.old-{os.getpid()}")
+            os.replace(dest, old)
+            os.replace(tmp, dest)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, dest)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def load_result(folder: Path) -> tuple[dict, dict, dict]:
+    """(solution.json, trajectory columns, control columns) of a result folder."""
+    folder = Path(folder)
+    solution = json.loads((folder / "solution.json").read_text(encoding="utf-8"))
+    return solution, read_csv(folder / "trajectory.csv"), read_csv(folder / "controls.csv")

@@ -1,0 +1,147 @@
+"""Join a validated problem to the reduced model and the OCP engine.
+
+Every kind shares the same pieces: the model (eq. kinem_1 with p = (p_x, p_y, K, Gamma)),
+control bounds |s'| <= sdot_max, |Omega| <= Omega_max, the mass limits of the curve, and the
+effort integrand s'^2 + w Omega^2. A kind only chooses its boundary conditions, path
+constraint and objective.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+import ocp
+from models.reduced import ReducedModel
+
+from .spec import ProblemSpec
+
+
+@dataclass(frozen=True, eq=False)
+class Built:
+    """A problem ready for the engine, with the default initial guess of its kind."""
+
+    spec: ProblemSpec
+    model: ReducedModel
+    problem: ocp.OCP
+    guess: ocp.Guess | None = None
+
+    @property
+    def p(self) -> list[float]:
+        return list(self.problem.p)
+
+
+def _effort(model: ReducedModel, weight: float) -> ca.Function:
+    z, u, p = model.z, ca.SX.sym("u", 2), model.p
+    return ca.Function("effort", [z, u, p], [u[0] ** 2 + weight * u[1] ** 2])  # int s'^2 + w Omega^2
+
+
+def _hold_path(model: ReducedModel, point) -> ca.Function:
+    z, u, p = model.z, ca.SX.sym("u", 2), model.p
+    return ca.Function("hold", [z, u, p], [z[:2] - ca.DM(point)])
+
+
+def _time(model: ReducedModel, sign: float) -> ca.Function:
+    z0, zf, tf, p = ca.SX.sym("z0", 4), ca.SX.sym("zf", 4), ca.SX.sym("tf"), model.p
+    return ca.Function("final_time", [z0, zf, tf, p], [sign * tf])
+
+
+def _free_or(value, default):
+    """(lb, ub) of a start component: fixed at a number, free when "free"."""
+    value = default if value is None else value
+    return (-math.inf, math.inf) if value == "free" else (float(value), float(value))
+
+
+def build(spec: ProblemSpec) -> Built:
+    """The OCP of a problem spec (states z = (x, y, alpha, s), controls (s', Omega))."""
+    model = ReducedModel(spec.params, spec.curve)
+    bounds, start, solver = spec.bounds, spec.start, spec.solver
+    p = [*spec.level_set(), spec.params.Gamma]
+    u_max = np.array([bounds["sdot_max"], bounds["Omega_max"]])
+    x_lb = [-math.inf, -math.inf, -math.inf, spec.curve.s_min]
+    x_ub = [math.inf, math.inf, math.inf, spec.curve.s_max]
+    common = dict(dynamics=model.f, p=p, u_lb=-u_max, u_ub=u_max, x_lb=x_lb, x_ub=x_ub, name=spec.name)
+
+    if spec.kind == "transfer":
+        tol = spec.target.get("tolerance", 0.0)
+        target = np.array([spec.target["x"], spec.target["y"]])
+        a0, s0 = _free_or(start.get("alpha"), 0.0), _free_or(start.get("s"), 0.0)
+        x0 = [start.get("x", 0.0), start.get("y", 0.0)]
+        problem = ocp.OCP(
+            **common, tf=(solver["tf_min"], solver["tf_max"]),
+            tf_guess=_transfer_time_guess(spec, target),
+            x0_lb=[*x0, a0[0], s0[0]], x0_ub=[*x0, a0[1], s0[1]],
+            xf_lb=[*(target - tol), -math.inf, -math.inf], xf_ub=[*(target + tol), math.inf, math.inf],
+            mayer=_time(model, 1.0))
+    else:
+        hold = spec.hold
+        point = list(map(float, hold["point"]))
+        tol = hold.get("tolerance", 1e-4)
+        a0, s0 = _free_or(start.get("alpha"), "free"), _free_or(start.get("s"), "free")
+        weight = hold.get("weight", 0.1)
+        if spec.kind == "hold":
+            extra = dict(tf=float(hold["horizon"]), lagrange=_effort(model, weight))
+        else:  # hold-longest: maximise the horizon; a small effort term keeps controls regular
+            horizon_max = float(hold["horizon_max"])
+            extra = dict(tf=(max(solver["tf_min"], 1e-3), horizon_max), tf_guess=0.5 * horizon_max,
+                         mayer=_time(model, -1.0), lagrange=_effort(model, 1e-4 * weight))
+        problem = ocp.OCP(
+            **common, **extra, path=_hold_path(model, point), g_lb=[-tol, -tol], g_ub=[tol, tol],
+            x0_lb=[*point, a0[0], s0[0]], x0_ub=[*point, a0[1], s0[1]])
+        return Built(spec, model, problem, _hold_guess(spec, problem, point))
+    return Built(spec, model, problem)
+
+
+def _hold_guess(spec: ProblemSpec, problem: ocp.OCP, point) -> ocp.Guess:
+    """The body at the point, the mass still and away from the slider's centre.
+
+    On a slider through the centre, rho = 0 is singular for holding (eq. phi_eq1 reads
+    m rho psi' = r cos psi + sigma cos phi_0), so the guess puts the mass at 0.6 s_max.
+    """
+    s_guess = 0.6 * spec.curve.s_max if math.isfinite(spec.curve.s_max) else 0.0
+    lo, hi = problem.x0_bounds()
+    z = np.array([point[0], point[1], 0.0, s_guess])
+    z = np.where(lo == hi, lo, z)
+    return ocp.Guess(lambda t: np.tile(z, (np.size(t), 1)),
+                     lambda t: np.zeros((np.size(t), 2)), problem.tf_initial)
+
+
+def _transfer_time_guess(spec: ProblemSpec, target) -> float:
+    """A guess of the transfer time: distance over a nominal swimming speed, inside the bounds.
+
+    The nominal speed is what one revolution of the mass can shift the body: m r0 / (M + m + m_r)
+    per period 2 pi / sdot_max, i.e. a speed of order m r0 sdot_max / (2 pi a1). The guess only
+    seeds the solver; multistart and continuation do the real search.
+    """
+    prm, solver = spec.params, spec.solver
+    reach = getattr(spec.curve, "radius", None) or getattr(spec.curve, "s_max", None) or 0.3
+    speed = prm.m * reach * spec.bounds["sdot_max"] / (2 * math.pi * min(prm.a1, prm.a2))
+    guess = float(np.hypot(*target)) / max(speed, 1e-9)
+    lo, hi = solver["tf_min"], solver["tf_max"]
+    return float(np.clip(guess, lo + 0.05 * (hi - lo), lo + 0.6 * (hi - lo)))
+
+
+def gait_guesses(built: Built, tf: float | None = None) -> list:
+    """Physics-based initial guesses: periodic gaits simulated forward from the start.
+
+    Circle: the mass circling at +-sdot_max with the rotor at +-Omega_max or still (6 gaits).
+    Slider: the mass oscillating over its full stroke, s = s_max sin(w t), with the rotor at
+    +-Omega_max or still (3 gaits, two phases each).
+    """
+    spec, problem = built.spec, built.problem
+    sdot, Om = spec.bounds["sdot_max"], spec.bounds["Omega_max"]
+    tf = problem.tf_initial if tf is None else tf
+    controls = []
+    if math.isfinite(spec.curve.s_max):
+        w = sdot / spec.curve.s_max
+        for phase in (1.0, -1.0):
+            for rotor in (Om, -Om, 0.0):
+                controls.append(lambda t, ph=phase, r=rotor: [ph * sdot * math.cos(w * t), r])
+    else:
+        for direction in (1.0, -1.0):
+            for rotor in (Om, -Om, 0.0):
+                controls.append(lambda t, d=direction, r=rotor: [d * sdot, r])
+    x0 = np.where(np.isfinite(problem.x0_lb), problem.x0_lb, 0.0)
+    return [ocp.guess.simulate_guess(problem, c, tf=tf, x0=x0) for c in controls]

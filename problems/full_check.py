@@ -1,0 +1,46 @@
+"""Re-simulate saved controls in the full momentum-form model (the ground truth).
+
+The optimizer works on the reduced model; this puts its piecewise-constant (s', Omega)
+into eq. exp_full (state P, x, y, alpha, plus s) from the same start on the same level set,
+with DOP853 at rtol 1e-11, and measures how far the body ends up from where the optimizer
+said it would be.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from models import full
+from models.parameters import Parameters
+from models.simulate import integrate_piecewise
+
+
+def simulate_controls(params: Parameters, curve, level_set, z0, t_grid, U, samples: int = 4):
+    """Full-model states (P1, P2, P3, x, y, alpha, s) under zero-order-hold controls U.
+
+    Returns (t, states sampled ``samples`` times per interval, states at the grid nodes).
+    """
+    x, y, alpha, s = map(float, z0)
+    P0 = full.momenta_on_level_set(params, x, y, alpha, level_set)
+    f = full.on_curve(params, curve)
+    return integrate_piecewise(lambda q, u: f(q, u), [*P0, x, y, alpha, s], t_grid, U, samples)
+
+
+def deviations(params: Parameters, curve, level_set, t_grid, Z, U, goal: dict) -> dict:
+    """Compare a saved trajectory (nodes Z, controls U) with the full model.
+
+    goal: ``{"target": [x, y]}`` for a transfer or ``{"point": [x, y]}`` for holding.
+    Returns max node deviation in (x, y, alpha, s), final distance to the target or the
+    largest distance from the holding point over the dense samples.
+    """
+    Z = np.asarray(Z, float)
+    t, dense, nodes = simulate_controls(params, curve, level_set, Z[0], t_grid, U)
+    out = {
+        "full_model_max_deviation": float(np.abs(nodes[:, 3:7] - Z).max()),
+        "full_model_max_position_deviation": float(np.hypot(*(nodes[:, 3:5] - Z[:, :2]).T).max()),
+        "integrals_drift": float(np.abs(full.first_integrals(params, nodes[:, :6]) - level_set).max()),
+    }
+    if "target" in goal:
+        out["full_model_distance_to_target"] = float(np.hypot(*(nodes[-1, 3:5] - goal["target"])))
+    if "point" in goal:
+        out["full_model_max_drift_from_point"] = float(np.hypot(*(dense[:, 3:5] - goal["point"]).T).max())
+    return out

@@ -1,0 +1,127 @@
+"""Solve a problem spec and turn the engine's Solution into the results contract.
+
+The record built here is what ``solution.json`` holds: the problem as solved (parameters,
+curve, level set, goal, bounds, method), the outcome (status, objective, iterations,
+timings), both verifications (the engine's re-simulation of the reduced model and the full
+momentum-form model), the multistart spread and the versions.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import ocp
+from ocp.guess import Guess
+from ocp.multistart import multistart
+
+from .build import Built, build, gait_guesses
+from .full_check import deviations
+from .spec import ProblemSpec
+
+TRAJECTORY_SAMPLES = 8   # dense samples per interval in trajectory.csv
+
+
+@dataclass
+class Outcome:
+    built: Built
+    solution: ocp.Solution
+    record: dict
+    trajectory: np.ndarray          # rows of TRAJECTORY_COLUMNS
+    controls: np.ndarray            # rows of CONTROL_COLUMNS
+    extra: dict = field(default_factory=dict)
+
+
+def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None = None,
+          degree: int | None = None, starts: int | None = None, refine: bool | None = None,
+          guess: Guess | None = None, max_seconds: float | None = None, max_iter: int | None = None,
+          verbose: bool = False) -> Outcome:
+    """Solve a validated problem; never raises for a failed solve (see ``Outcome.record``)."""
+    sv = spec.solver
+    method = method or sv["method"]
+    intervals = intervals or sv["intervals"]
+    degree = degree or sv["degree"]
+    starts = sv["starts"] if starts is None else starts
+    refine = sv["refine"] if refine is None else refine
+    built = build(spec)
+    guess = built.guess if guess is None else guess
+    ipopt = {"max_iter": max_iter or sv["max_iter"]}
+    options = dict(degree=degree, scheme=sv["scheme"], substeps=sv["substeps"], ipopt=ipopt,
+                   verbose=verbose, max_seconds=max_seconds)
+    if starts > 1:
+        gaits = gait_guesses(built)
+        builders = [lambda problem, rng, g=g: g for g in gaits]
+        sol = multistart(built.problem, starts, sv["seed"], (method,), intervals, guess,
+                         builders=builders, refine=refine, **options)
+    else:
+        sol = ocp.solve(built.problem, method=method, intervals=intervals, guess=guess,
+                        refine=refine, **options)
+    return outcome(built, sol, method=method, intervals=intervals, degree=degree, starts=starts)
+
+
+def outcome(built: Built, sol: ocp.Solution, **settings) -> Outcome:
+    spec, model = built.spec, built.model
+    level_set = built.p[:3]
+    goal = ({"target": [spec.target["x"], spec.target["y"]]} if spec.kind == "transfer"
+            else {"point": list(map(float, spec.hold["point"]))})
+    full = _full_check(built, sol, level_set, goal)
+    prm = spec.params
+    record = {
+        "name": spec.name,
+        "description": spec.description,
+        "kind": spec.kind,
+        "parameters": prm.to_dict(),
+        "parameter_set": prm.name,
+        "curve": spec.curve.to_dict(),
+        "shell": None if spec.shell is None else {"a": spec.shell.a, "b": spec.shell.b},
+        "level_set": dict(zip(("px", "py", "K"), map(float, level_set))),
+        **goal,
+        "bounds": {"sdot_max": spec.bounds["sdot_max"], "Omega_max": spec.bounds["Omega_max"]},
+        "s_limits": [_finite_or_none(spec.curve.s_min), _finite_or_none(spec.curve.s_max)],
+        "start": {"z0": np.asarray(sol.x[0]).tolist()},
+        "hold": spec.hold if spec.kind != "transfer" else None,
+        "method": settings["method"],
+        "options": {"intervals": settings["intervals"], "degree": settings["degree"],
+                    "scheme": spec.solver["scheme"], "substeps": spec.solver["substeps"],
+                    "starts": settings["starts"]},
+        "status": sol.status,
+        "success": bool(sol.success),
+        "converged": bool(sol.success),
+        "objective": sol.objective,
+        "final_time": sol.tf,
+        "iterations": sol.stats.get("iterations"),
+        "timings": {k: sol.stats.get(k) for k in ("t_build", "t_solve", "t_eval")},
+        "verification": {**sol.verification, **full},
+        "hamiltonian_spread": sol.hamiltonian_spread,
+        "multistart": sol.multistart,
+        "refinement": sol.history,
+        "geometry": {"sigma": prm.sigma, "rest_centre": list(prm.rest_centre) if prm.lam else None,
+                     "rest_radius": prm.rest_radius if prm.lam else None},
+        "problem": spec.data,
+    }
+    traj, ctrl = _tables(built, sol)
+    return Outcome(built, sol, record, traj, ctrl)
+
+
+def _finite_or_none(v):
+    return float(v) if np.isfinite(v) else None
+
+
+def _full_check(built: Built, sol, level_set, goal) -> dict:
+    try:
+        return deviations(built.spec.params, built.spec.curve, level_set, sol.t, sol.x, sol.u, goal)
+    except Exception as exc:  # a diverging iterate of a failed solve must still give a result
+        return {"full_model_error": f"{type(exc).__name__}: {exc}"}
+
+
+def _tables(built: Built, sol) -> tuple[np.ndarray, np.ndarray]:
+    """trajectory.csv rows (dense samples) and controls.csv rows (zero-order hold)."""
+    t_nodes = np.asarray(sol.t, float)
+    fr = np.linspace(0.0, 1.0, TRAJECTORY_SAMPLES + 1)[:-1]
+    t = np.append((t_nodes[:-1, None] + np.diff(t_nodes)[:, None] * fr).ravel(), t_nodes[-1])
+    Z = np.asarray(sol.state(t), float)
+    U = np.asarray(sol.control(t), float)
+    W, mass = built.model.velocity.map(len(t))(Z.T, U.T, np.tile(np.array(built.p)[:, None], len(t)))
+    traj = np.column_stack([t, Z, U, np.asarray(mass).T, np.asarray(W).T])
+    ctrl = np.column_stack([t_nodes[:-1], t_nodes[1:], np.asarray(sol.u, float)])
+    return traj, ctrl

@@ -1,0 +1,308 @@
+"""Problem files: the TOML schema, its validation, and ``--set key=value`` overrides.
+
+A problem file is checked completely before anything is solved; every error is one
+:class:`ProblemError` whose message names the file, the key and the reason. The schema is
+the table ``SCHEMA`` below (and the README's "Problem files" section, which mirrors it).
+Angles are in radians.
+"""
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from models.curves import CurveError, Shell, from_dict as curve_from_dict
+from models.parameters import NAMES, ParameterError, Parameters, named
+
+KINDS = ("transfer", "hold", "hold-longest")
+METHODS = ("multiple-shooting", "collocation")
+SCHEMES = ("legendre", "radau")
+
+
+class ProblemError(ValueError):
+    """A problem file or override that cannot be used; str() is one line: file: key: reason."""
+
+    def __init__(self, source: str, key: str, reason: str):
+        self.source, self.key, self.reason = source, key, reason
+        super().__init__(f"{source}: {key}: {reason}")
+
+
+# -- field checkers -------------------------------------------------------------------------
+def _number(v, lo=-math.inf, hi=math.inf, *, lo_open=False):
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return f"expected a number, got {type(v).__name__} {v!r}"
+    if not math.isfinite(v):
+        return f"must be finite, got {v}"
+    if (v <= lo if lo_open else v < lo) or v > hi:
+        left = "(" if lo_open else "["
+        return f"must be in {left}{lo:g}, {hi:g}], got {v:g}"
+    return None
+
+
+def positive(v):
+    return _number(v, 0.0, lo_open=True)
+
+
+def non_negative(v):
+    return _number(v, 0.0)
+
+
+def number(v):
+    return _number(v)
+
+
+def integer(lo, hi):
+    def check(v):
+        if isinstance(v, bool) or not isinstance(v, int):
+            return f"expected an integer, got {type(v).__name__} {v!r}"
+        if not lo <= v <= hi:
+            return f"must be in [{lo}, {hi}], got {v}"
+        return None
+    return check
+
+
+def choice(options):
+    def check(v):
+        if v not in options:
+            return f"expected one of {', '.join(options)}, got {v!r}"
+        return None
+    return check
+
+
+def text(v):
+    return None if isinstance(v, str) else f"expected a string, got {type(v).__name__}"
+
+
+def boolean(v):
+    return None if isinstance(v, bool) else f"expected true or false, got {v!r}"
+
+
+def number_or_free(v):
+    return None if v == "free" else _number(v)
+
+
+def pair(v):
+    if not isinstance(v, list) or len(v) != 2:
+        return f"expected [x, y], got {v!r}"
+    return next((e for e in map(number, v) if e), None)
+
+
+def level_set(v):
+    if v == "rest":
+        return None
+    if not isinstance(v, list) or len(v) != 3:
+        return f'expected "rest" or [px, py, K], got {v!r}'
+    return next((e for e in map(number, v) if e), None)
+
+
+# table -> key -> (checker, required). The curve table is checked by models.curves.
+SCHEMA = {
+    "": {"name": (text, True), "description": (text, True), "kind": (choice(KINDS), True)},
+    "parameters": {"set": (text, False), **{k: (number, False) for k in NAMES}},
+    "shell": {"a": (positive, False), "b": (positive, False), "radius": (positive, False)},
+    "bounds": {"sdot_max": (positive, True), "Omega_max": (positive, True)},
+    "start": {"x": (number, False), "y": (number, False), "alpha": (number_or_free, False),
+              "s": (number_or_free, False), "level_set": (level_set, False)},
+    "target": {"x": (number, True), "y": (number, True), "tolerance": (non_negative, False)},
+    "hold": {"point": (pair, True), "horizon": (positive, False), "horizon_max": (positive, False),
+             "weight": (non_negative, False), "tolerance": (positive, False)},
+    "solver": {"method": (choice(METHODS), False), "intervals": (integer(2, 5000), False),
+               "degree": (integer(1, 9), False), "scheme": (choice(SCHEMES), False),
+               "substeps": (integer(1, 100), False), "starts": (integer(1, 1000), False),
+               "tf_min": (non_negative, False), "tf_max": (positive, False),
+               "refine": (boolean, False), "max_iter": (integer(1, 100000), False),
+               "seed": (integer(0, 2**31 - 1), False)},
+}
+TABLES = ("parameters", "shell", "curve", "bounds", "start", "target", "hold", "solver")
+REQUIRED_TABLES = {"transfer": ("parameters", "curve", "bounds", "target"),
+                   "hold": ("parameters", "curve", "bounds", "hold"),
+                   "hold-longest": ("parameters", "curve", "bounds", "hold")}
+
+SOLVER_DEFAULTS = {"method": "multiple-shooting", "intervals": 40, "degree": 3,
+                   "scheme": "legendre", "substeps": 4, "starts": 1, "tf_min": 0.0,
+                   "tf_max": 100.0, "refine": False, "max_iter": 3000, "seed": 0}
+
+
+@dataclass(frozen=True)
+class ProblemSpec:
+    """A validated problem: the raw tables plus the objects built from them."""
+
+    source: str
+    data: dict
+    params: Parameters
+    curve: object
+    shell: Shell | None
+
+    @property
+    def name(self) -> str:
+        return self.data["name"]
+
+    @property
+    def kind(self) -> str:
+        return self.data["kind"]
+
+    @property
+    def description(self) -> str:
+        return self.data["description"]
+
+    @property
+    def bounds(self) -> dict:
+        return self.data["bounds"]
+
+    @property
+    def solver(self) -> dict:
+        return {**SOLVER_DEFAULTS, **self.data.get("solver", {})}
+
+    @property
+    def start(self) -> dict:
+        return self.data.get("start", {})
+
+    @property
+    def target(self) -> dict:
+        return self.data.get("target", {})
+
+    @property
+    def hold(self) -> dict:
+        return self.data.get("hold", {})
+
+    def level_set(self, params: Parameters | None = None) -> tuple[float, float, float]:
+        params = self.params if params is None else params
+        ls = self.start.get("level_set", "rest")
+        return params.rest_level_set if ls == "rest" else tuple(map(float, ls))
+
+    def with_overrides(self, overrides: dict) -> "ProblemSpec":
+        """A new validated spec with dotted keys replaced, e.g. {"parameters.Gamma": 0.5}."""
+        data = copy.deepcopy(self.data)
+        for dotted, value in overrides.items():
+            table, _, key = dotted.rpartition(".")
+            if table and table not in TABLES:
+                raise ProblemError(self.source, dotted, f"unknown table {table!r} (tables: {', '.join(TABLES)})")
+            target = data.setdefault(table, {}) if table else data
+            target[key] = value
+        return validate(data, self.source)
+
+
+def parse_value(text_value: str):
+    """A ``--set`` value in TOML syntax (3, 0.5, true, [1, 2], "free"); bare words are strings."""
+    try:
+        return tomllib.loads(f"v = {text_value}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text_value
+
+
+def load(path: str | Path) -> ProblemSpec:
+    """Read and validate a problem file."""
+    path = Path(path)
+    source = str(path)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise ProblemError(source, "file", "not found") from None
+    except OSError as exc:
+        raise ProblemError(source, "file", exc.strerror or str(exc)) from None
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise ProblemError(source, "file", "not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ProblemError(source, "syntax", str(exc)) from None
+    return validate(data, source)
+
+
+def validate(data: dict, source: str) -> ProblemSpec:
+    """Check every key of a parsed problem file; build parameters, shell and curve."""
+    if not isinstance(data, dict):
+        raise ProblemError(source, "file", "expected a TOML table")
+    for key in data:
+        if key in TABLES:
+            if not isinstance(data[key], dict):
+                raise ProblemError(source, key, f"expected a table [{key}], got {type(data[key]).__name__}")
+        elif key not in SCHEMA[""]:
+            raise ProblemError(source, key, f"unknown key (allowed: {', '.join([*SCHEMA[''], *TABLES])})")
+    _check_table(data, "", source)
+    kind = data["kind"]
+    for table in REQUIRED_TABLES[kind]:
+        if table not in data:
+            raise ProblemError(source, table, f"missing table [{table}] for a {kind} problem")
+    for table in TABLES:
+        if table in data and table != "curve":
+            _check_table(data[table], table, source)
+    if kind == "transfer" and "hold" in data:
+        raise ProblemError(source, "hold", "a transfer problem has a [target], not a [hold] table")
+    if kind != "transfer" and "target" in data:
+        raise ProblemError(source, "target", f"a {kind} problem has a [hold] table, not a [target]")
+    if kind == "hold" and "horizon" not in data["hold"]:
+        raise ProblemError(source, "hold.horizon", "missing (the holding horizon)")
+    if kind == "hold-longest" and "horizon_max" not in data["hold"]:
+        raise ProblemError(source, "hold.horizon_max", "missing (the longest horizon searched)")
+    solver = {**SOLVER_DEFAULTS, **data.get("solver", {})}
+    if solver["tf_min"] >= solver["tf_max"]:
+        raise ProblemError(source, "solver.tf_min",
+                           f"must be below solver.tf_max ({solver['tf_min']:g} >= {solver['tf_max']:g})")
+    params = _parameters(data["parameters"], source)
+    shell = _shell(data.get("shell"), source)
+    try:
+        curve = curve_from_dict(data["curve"], shell)
+    except CurveError as exc:
+        raise ProblemError(source, "curve", str(exc)) from None
+    for key in ("alpha", "s"):
+        value = data.get("start", {}).get(key)
+        if key == "s" and isinstance(value, (int, float)) and not curve.s_min <= value <= curve.s_max:
+            raise ProblemError(source, "start.s", f"{value:g} is outside the mass limits "
+                               f"[{curve.s_min:g}, {curve.s_max:g}]")
+    if kind != "transfer" and params.Gamma != 0:
+        _check_hold_point(data, params, source)
+    return ProblemSpec(source, data, params, curve, shell)
+
+
+def _check_table(table: dict, name: str, source: str):
+    schema = SCHEMA[name]
+    prefix = f"{name}." if name else ""
+    for key, value in table.items():
+        if name == "" and key in TABLES:
+            continue
+        if key not in schema:
+            raise ProblemError(source, f"{prefix}{key}", f"unknown key (allowed: {', '.join(schema)})")
+        error = schema[key][0](value)
+        if error:
+            raise ProblemError(source, f"{prefix}{key}", error)
+    for key, (_, required) in schema.items():
+        if required and key not in table:
+            raise ProblemError(source, f"{prefix}{key}", "missing")
+
+
+def _parameters(table: dict, source: str) -> Parameters:
+    values = {k: v for k, v in table.items() if k != "set"}
+    try:
+        if "set" in table:
+            return named(table["set"]).replace(**values, name=table["set"])
+        return Parameters.from_dict(values)
+    except ParameterError as exc:
+        head, _, reason = str(exc).partition(": ")       # "parameter KEY: reason"
+        raise ProblemError(source, f"parameters.{head.removeprefix('parameter ')}", reason) from None
+
+
+def _shell(table, source: str) -> Shell | None:
+    if not table:
+        return None
+    if "radius" in table:
+        if {"a", "b"} & set(table):
+            raise ProblemError(source, "shell.radius", "give either radius or a and b, not both")
+        return Shell.circle(table["radius"])
+    if {"a", "b"} - set(table):
+        raise ProblemError(source, "shell.a", "an elliptic shell needs both a and b")
+    return Shell(table["a"], table["b"])
+
+
+def _check_hold_point(data: dict, params: Parameters, source: str):
+    """A hold-longest problem asks for a point outside r = sigma, a hold problem inside or on it."""
+    from models.rest import polar_radius
+
+    x, y = data["hold"]["point"]
+    level = data.get("start", {}).get("level_set", "rest")
+    r = polar_radius(params, x, y, None if level == "rest" else level)
+    if data["kind"] == "hold-longest" and r <= params.sigma:
+        raise ProblemError(source, "hold.point", f"r = {r:.4g} <= sigma = {params.sigma:.4g}: "
+                           "indefinite holding is possible there; use kind = \"hold\"")

@@ -1,0 +1,98 @@
+"""The `ocp` command: exit codes and one-line messages for bad input; nothing is written."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+GOOD = """name = "t"
+description = "a test problem"
+kind = "transfer"
+[parameters]
+set = "fig3"
+[curve]
+type = "circle"
+radius = 0.3
+[bounds]
+sdot_max = 3.0
+Omega_max = 3.0
+[target]
+x = 0.1
+y = 0.05
+[solver]
+intervals = 12
+tf_max = 20.0
+"""
+
+
+def ocp(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "cli.main", *map(str, args)], capture_output=True,
+                          text=True, cwd=cwd, timeout=300)
+
+
+@pytest.mark.parametrize("command", ["list", "solve", "sweep", "verify", "plot"])
+def test_every_command_has_help(command):
+    run = ocp(command, "--help")
+    assert run.returncode == 0 and "usage: ocp" in run.stdout
+
+
+def test_list_names_every_problem_with_a_description():
+    run = ocp("list")
+    assert run.returncode == 0
+    lines = dict(line.split(None, 1) for line in run.stdout.strip().splitlines())
+    assert {"transfer-circle", "hold-outside", "fig3"} <= set(lines)
+    assert all(len(d) > 10 for d in lines.values())
+
+
+@pytest.mark.parametrize("content, expected", [
+    (None, "file: not found"),
+    (GOOD.replace("x = 0.1", "x = = 0.1"), "syntax:"),
+    (GOOD.replace("sdot_max = 3.0", "sdot_max = \"fast\""), "bounds.sdot_max: expected a number"),
+    (GOOD.replace("[target]", "[target]\nz = 1.0"), "target.z: unknown key"),
+    (GOOD.replace("Omega_max = 3.0", "Omega_max = -3.0"), "bounds.Omega_max: must be in (0, inf]"),
+], ids=["missing-file", "syntax-error", "wrong-type", "unknown-key", "out-of-range"])
+def test_bad_problem_file_exits_2_with_one_line_and_writes_nothing(tmp_path, content, expected):
+    path = tmp_path / "p.toml"
+    if content is not None:
+        path.write_text(content)
+    out = tmp_path / "out"
+    run = ocp("solve", path, "--out", out)
+    assert run.returncode == 2
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and expected in lines[0] and "Traceback" not in run.stderr
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["--set", "bounds.sdot_max=0"], "bounds.sdot_max: must be in (0, inf]"),
+    (["--set", "nonsense"], "expected KEY=VALUE"),
+    (["--set", "solver.colour=3"], "solver.colour: unknown key"),
+    (["--intervals", "1"], "--intervals: must be in [2, 5000]"),
+    (["--gamma", "nan"], "parameters.Gamma: must be finite"),
+])
+def test_bad_overrides_exit_2(tmp_path, args, expected):
+    out = tmp_path / "out"
+    run = ocp("solve", "transfer-circle", *args, "--out", out)
+    assert run.returncode == 2 and expected in run.stderr, run.stderr
+    assert not out.exists()
+
+
+def test_bad_sweep_grid_exits_2(tmp_path):
+    run = ocp("sweep", "transfer-circle", "--gamma", "0:1", "--out", tmp_path / "s")
+    assert run.returncode == 2 and "expected START:STOP:COUNT" in run.stderr
+
+
+def test_verify_of_a_folder_without_results_exits_2(tmp_path):
+    run = ocp("verify", tmp_path)
+    assert run.returncode == 2 and "not a result folder" in run.stderr
+
+
+def test_failed_solve_exits_1_and_still_writes_the_result(tmp_path):
+    path = tmp_path / "p.toml"
+    path.write_text(GOOD)
+    out = tmp_path / "out"
+    run = ocp("solve", path, "--max-iter", "2", "--starts", "1", "--out", out)
+    assert run.returncode == 1, run.stderr
+    record = json.loads((out / "solution.json").read_text())
+    assert record["status"] == "iteration_limit" and record["success"] is False
+    assert (out / "trajectory.csv").is_file() and (out / "controls.csv").is_file()

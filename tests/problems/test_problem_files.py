@@ -1,0 +1,120 @@
+"""Problem files: every shipped problem loads; every malformed one gets a one-line error."""
+import pytest
+
+import problems
+from problems import ProblemError, load, load_problem
+
+REQUIRED = {"transfer-circle", "transfer-slider", "transfer-gamma0", "hold-circle", "hold-slider",
+            "hold-outside", "fig3"}
+
+GOOD = """
+name = "t"
+description = "a test problem"
+kind = "transfer"
+[parameters]
+set = "fig3"
+[curve]
+type = "circle"
+radius = 0.3
+[bounds]
+sdot_max = 2.0
+Omega_max = 3.0
+[target]
+x = 0.4
+y = 0.2
+"""
+
+
+def test_the_required_problems_are_shipped():
+    assert REQUIRED <= set(problems.names())
+
+
+@pytest.mark.parametrize("name", sorted(REQUIRED))
+def test_each_shipped_problem_validates(name):
+    spec = load_problem(name)
+    assert spec.name == name and spec.description
+
+
+def _write(tmp_path, text, name="p.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_a_good_file_loads(tmp_path):
+    spec = load(_write(tmp_path, GOOD))
+    assert spec.kind == "transfer" and spec.curve.radius == 0.3
+
+
+@pytest.mark.parametrize("edit, key, reason", [
+    (lambda t: t.replace("radius = 0.3", "radius = \"big\""), "curve", "expected a finite number"),
+    (lambda t: t.replace("sdot_max = 2.0", "sdot_max = \"2\""), "bounds.sdot_max", "expected a number, got str"),
+    (lambda t: t.replace("sdot_max = 2.0", "sdot_max = -2.0"), "bounds.sdot_max", "must be in (0, inf]"),
+    (lambda t: t.replace("sdot_max = 2.0", "sdot_max = nan"), "bounds.sdot_max", "must be finite"),
+    (lambda t: t.replace("sdot_max = 2.0", "sdot_max = 2.0\nspeed = 1"), "bounds.speed", "unknown key"),
+    (lambda t: t.replace("kind = \"transfer\"", "kind = \"transfer\"\ncolour = 1"), "colour", "unknown key"),
+    (lambda t: t.replace("Omega_max = 3.0", ""), "bounds.Omega_max", "missing"),
+    (lambda t: t.replace("[target]\nx = 0.4\ny = 0.2", ""), "target", "missing table"),
+    (lambda t: t.replace("kind = \"transfer\"", "kind = \"teleport\""), "kind", "expected one of"),
+    (lambda t: t.replace("set = \"fig3\"", "set = \"fig3\"\nM = -1"), "parameters.M", "must be > 0"),
+    (lambda t: t.replace("set = \"fig3\"", "set = \"fig3\"\nlambda7 = 1"), "parameters.lambda7", "unknown key"),
+    (lambda t: t.replace("set = \"fig3\"", "set = \"nope\""), "parameters.set", "unknown"),
+    (lambda t: t + "[solver]\ntf_min = 50.0\ntf_max = 10.0\n", "solver.tf_min", "must be below solver.tf_max"),
+    (lambda t: t + "[solver]\nintervals = 1\n", "solver.intervals", "must be in [2, 5000]"),
+    (lambda t: t + "[solver]\ndegree = 3.5\n", "solver.degree", "expected an integer"),
+    (lambda t: t + "[shell]\nradius = 0.2\n", "curve", "leaves the shell"),
+    (lambda t: t + "[start]\nalpha = \"spin\"\n", "start.alpha", "expected a number"),
+    (lambda t: t.replace("type = \"circle\"\nradius = 0.3", "type = \"slider\"\nangle = 0.0\ns_max = 0.3")
+     + "[start]\ns = 0.5\n", "start.s", "outside the mass limits"),
+    (lambda t: t + "[hold]\npoint = [0.1, 0.0]\n", "hold", "a transfer problem has a [target]"),
+    (lambda t: t.replace("[bounds]\nsdot_max = 2.0\nOmega_max = 3.0", "").replace("kind = \"transfer\"", "kind = \"transfer\"\nbounds = 3"), "bounds", "expected a table"),
+])
+def test_malformed_file_names_file_key_and_reason(tmp_path, edit, key, reason):
+    path = _write(tmp_path, edit(GOOD))
+    with pytest.raises(ProblemError) as err:
+        load(path)
+    message = str(err.value)
+    assert message.startswith(f"{path}: {key}: "), message
+    assert reason in message
+    assert "\n" not in message
+
+
+def test_syntax_error_is_reported_as_such(tmp_path):
+    with pytest.raises(ProblemError, match=r": syntax: "):
+        load(_write(tmp_path, GOOD.replace("x = 0.4", "x = = 0.4")))
+
+
+def test_missing_file_is_reported(tmp_path):
+    with pytest.raises(ProblemError, match=r"nowhere.toml: file: not found"):
+        load(tmp_path / "nowhere.toml")
+
+
+def test_unknown_problem_name_lists_the_known_ones():
+    with pytest.raises(ProblemError, match=r"no-such-problem: name: no such problem \(known: fig3"):
+        load_problem("no-such-problem")
+
+
+def test_hold_longest_inside_the_disc_is_rejected():
+    spec = load_problem("hold-outside")
+    with pytest.raises(ProblemError, match=r"hold.point: r = .* <= sigma"):
+        spec.with_overrides({"hold.point": [0.1, 0.0]})
+
+
+@pytest.mark.parametrize("text, value", [("3", 3), ("0.5", 0.5), ("true", True), ("[1, 2]", [1, 2]),
+                                         ("free", "free"), ('"free"', "free")])
+def test_set_values_are_parsed_as_toml(text, value):
+    assert problems.parse_value(text) == value
+
+
+def test_overrides_are_validated_like_the_file():
+    spec = load_problem("transfer-circle")
+    assert spec.with_overrides({"bounds.sdot_max": 1.5}).bounds["sdot_max"] == 1.5
+    with pytest.raises(ProblemError, match=r"bounds.sdot_max: must be in \(0, inf\]"):
+        spec.with_overrides({"bounds.sdot_max": 0})
+    with pytest.raises(ProblemError, match=r"bound.sdot_max: unknown table 'bound'"):
+        spec.with_overrides({"bound.sdot_max": 1.0})
+
+
+def test_gamma_override_moves_the_rest_level_set():
+    spec = load_problem("transfer-circle").with_overrides({"parameters.Gamma": 0.5})
+    assert spec.level_set() == pytest.approx((-0.05, -0.1, 0.0))

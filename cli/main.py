@@ -59,6 +59,9 @@ def _parser() -> argparse.ArgumentParser:
     plot = sub.add_parser("plot", help="redraw the plots of saved results",
                           description="Redraw path/time plots of a result, or the sweep plot.")
     plot.add_argument("dir", type=Path, help="a result folder or a sweep folder")
+
+    from . import bench
+    bench.add_parser(sub)
     return top
 
 
@@ -187,8 +190,14 @@ def _result_folders(folder: Path, sweep_itself: bool = False) -> list[Path]:
     raise InputError(f"{folder}: not a result folder (no solution.json) nor a sweep (no sweep.csv)")
 
 
+def cmd_bench(args) -> int:
+    from . import bench
+
+    return bench.run(args)
+
+
 COMMANDS = {"list": cmd_list, "solve": cmd_solve, "sweep": cmd_sweep, "verify": cmd_verify,
-            "plot": cmd_plot}
+            "plot": cmd_plot, "bench": cmd_bench}
 
 
 def main(argv=None) -> int:

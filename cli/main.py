@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
+EXTRA_COMMANDS = {}   # filled by the modules that add their own sub-commands
 
 
 class InputError(Exception):
@@ -60,8 +61,9 @@ def _parser() -> argparse.ArgumentParser:
                           description="Redraw path/time plots of a result, or the sweep plot.")
     plot.add_argument("dir", type=Path, help="a result folder or a sweep folder")
 
-    from . import bench
+    from . import analysis, bench
     bench.add_parser(sub)
+    EXTRA_COMMANDS.update(analysis.add_parsers(sub))
     return top
 
 
@@ -205,7 +207,7 @@ def main(argv=None) -> int:
     from problems import ProblemError
 
     try:
-        return COMMANDS[args.command](args)
+        return {**COMMANDS, **EXTRA_COMMANDS}[args.command](args)
     except (ProblemError, InputError) as exc:
         print(f"ocp {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_INPUT

@@ -80,7 +80,6 @@ def _guess_from_folder(folder: Path):
 def run_chain(spec, chain: list[tuple[int, float]], out: Path, resume: bool, solve_kwargs: dict,
               progress=None) -> list[tuple[int, dict]]:
     """Solve the points of one chain in order, each warm-started from the previous success."""
-    from ocp.guess import from_solution
     from problems.solve import solve
 
     from .store import write_outcome
@@ -94,13 +93,15 @@ def run_chain(spec, chain: list[tuple[int, float]], out: Path, resume: bool, sol
             guess = _guess_from_folder(folder)
         else:
             kwargs = dict(solve_kwargs)
-            if guess is not None:      # continuation: one start from the neighbour
-                kwargs["starts"] = 1
+            if guess is not None:      # continuation: the neighbour first, then --starts - 1 more
+                kwargs["starts"] = kwargs.get("starts") or 1
             result = solve(spec.with_overrides({"parameters.Gamma": gamma}), guess=guess, **kwargs)
-            record = write_outcome(folder, result)
+            record = write_outcome(folder, result, plot=False)
             rows.append((i, _row(gamma, record)))
             if result.solution.success:
-                guess = from_solution(result.solution)
+                # from the files, not from memory: a resumed sweep then starts each point from
+                # exactly the guess an uninterrupted sweep used
+                guess = _guess_from_folder(folder)
         if progress:
             progress(rows[-1][1])
     return rows

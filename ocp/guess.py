@@ -138,10 +138,21 @@ def simulate_guess(problem, control: Callable[[float], np.ndarray], tf: Optional
     return Guess(state, control_array, tf)
 
 
-def from_solution(solution) -> Guess:
-    """Warm-start guess from a previous Solution (dense state, ZOH control, multipliers)."""
+def from_solution(solution, multipliers: bool = True) -> Guess:
+    """Warm-start guess from a previous Solution (dense state, ZOH control, multipliers).
+
+    Parameters
+    ----------
+    solution : Solution
+    multipliers : bool
+        Keep the multipliers (an IPOPT warm start with a tiny barrier parameter when the grid
+        is the same). For continuation in a parameter, pass False: the previous primal point
+        is kept, but IPOPT starts its barrier afresh; multipliers of a neighbouring problem
+        with mu_init = 1e-9 are measured to cost several times more iterations.
+    """
+    lam_x, lam_g = (solution.lam_x, solution.lam_g) if multipliers else (None, None)
     return Guess(solution.state, solution.control, float(solution.tf), solution.w,
-                 solution.lam_x, solution.lam_g, solution.signature)
+                 lam_x, lam_g, solution.signature)
 
 
 def perturb(guess: Guess, rng: np.random.Generator, scale: float = 0.1, tf_bounds=None,

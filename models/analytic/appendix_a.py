@@ -4,8 +4,9 @@ Equations rho123: m rho_bar psi' = r cos psi + sigma cos phi, r sin psi + sigma 
 Omega from the third equation of eq. polar_eq (eq. omega_pp). Three regimes:
 
 * A.1, r < sigma: phi is a function of psi (eq. Phi_sol, branch 1: cos phi > 0, branch 2:
-  cos phi < 0); psi is monotone and periodic with period 4 m rho_bar sigma E(k)/(sigma^2 - r^2),
-  k = r/sigma; closed form E(psi, k) -/+ k sin psi = -/+... (eq. Psi_eq and its solution).
+  cos phi < 0); psi is monotone, with period 4 m rho_bar sigma E(k)/(sigma^2 - r^2), k = r/sigma;
+  closed form E(psi, k) -+ k sin psi = const +- (sigma^2 - r^2) t/(m rho_bar sigma) (eq. Psi_eq
+  and its solution; upper signs branch 1).
 * A.2, r = sigma: branch 1 phi = -psi (eq. eq111, psi -> pi/2 in infinite time, log closed
   form), branch 2 phi = psi + pi (a fixed point: the rest circle of Prop. 4.1).
 * A.3, r > sigma: psi is a function of phi (eq. Psi_sol, branch 1: cos psi > 0, branch 2:

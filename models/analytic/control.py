@@ -74,6 +74,9 @@ class HoldingControl:
         The control sampled on a grid covering at least one period (or up to near end_time).
     info : dict
         Regime constants (k, kappa, delta, G, growth factor, ...).
+
+    The arrays of ``samples`` (t, psi, phi, rho, psi_dot, phi_dot, rho_dot, Omega, xi, eta,
+    xi_dot, eta_dot, alpha) are also read as attributes: ``control.Omega``.
     """
 
     scheme: str

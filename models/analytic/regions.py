@@ -113,8 +113,8 @@ def holding_time(control, omega_max: float = math.inf, rho_max: float = math.inf
         s = np.linspace(0.0, 1.0, samples)
         t = np.concatenate([end * (1.0 - (1.0 - s[:-1]) ** 2), end * (1.0 - np.logspace(-7, -15, 60))])
         t = np.unique(np.clip(t, 0.0, stop))
-    else:
-        t = np.linspace(0.0, control.horizon, samples)
+    else:       # closed forms valid for all t are scanned over their sample grid
+        t = np.linspace(0.0, control.horizon if math.isfinite(control.horizon) else control.t[-1], samples)
     g = excess(t)
     over = np.nonzero(g > 0.0)[0]
     if over.size:

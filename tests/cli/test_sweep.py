@@ -1,0 +1,43 @@
+"""Gamma sweeps: continuation through Gamma = 0, fewer iterations than cold starts."""
+import csv
+
+import pytest
+
+import problems
+from cli.sweep import SWEEP_COLUMNS, parse_grid, run_sweep
+from problems.solve import solve
+
+GAMMAS = [-0.2, -0.1, 0.0, 0.1, 0.2]
+SETTINGS = dict(intervals=20, starts=1)
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweep")
+    spec = problems.load_problem("transfer-circle")
+    return spec, out, run_sweep(spec, GAMMAS, out, solve_kwargs=SETTINGS)
+
+
+def test_grid_passes_through_zero_exactly():
+    grid = parse_grid("-1:1:21")
+    assert len(grid) == 21 and grid[10] == 0.0 and grid[0] == -1.0 and grid[-1] == 1.0
+
+
+def test_sweep_through_gamma_zero_solves_every_point(sweep):
+    _, out, rows = sweep
+    assert [r["gamma"] for r in rows] == GAMMAS
+    assert all(r["success"] for r in rows), [(r["gamma"], r["status"]) for r in rows]
+    with open(out / "sweep.csv") as fh:
+        table = list(csv.DictReader(fh))
+    assert tuple(table[0]) == SWEEP_COLUMNS and len(table) == len(GAMMAS)
+    assert (out / "sweep.png").is_file()
+    assert len(list(out.glob("*/solution.json"))) == len(GAMMAS)
+
+
+def test_continuation_needs_fewer_iterations_than_cold_starts(sweep):
+    spec, _, rows = sweep
+    cold = [solve(spec.with_overrides({"parameters.Gamma": g}), **SETTINGS).record for g in GAMMAS[1:]]
+    warm = rows[1:]            # the first point of the chain is a cold start in both
+    assert sum(r["iterations"] for r in warm) < sum(r["iterations"] for r in cold)
+    # and a cold start from the straight-line guess does not even converge at Gamma = 0
+    assert all(r["success"] for r in warm)

@@ -34,14 +34,20 @@ def _parser() -> argparse.ArgumentParser:
     _problem_args(solve)
     solve.add_argument("--out", type=Path, help="result folder (default results/NAME)")
 
-    sweep = sub.add_parser("sweep", help="sweep the circulation Gamma with continuation",
-                           description="Solve NAME for each Gamma of START:STOP:COUNT, each point "
-                           "warm-started from its solved neighbour; writes sweep.csv, one folder "
-                           "per point and sweep.png.")
+    sweep = sub.add_parser("sweep", help="sweep the circulation Gamma (or any key) with continuation",
+                           description="Solve NAME for each Gamma of START:STOP:COUNT (or each point "
+                           "of a --grid), each point warm-started from its solved neighbour; writes "
+                           "sweep.csv, one folder per point and sweep.png.")
     _problem_args(sweep, gamma=False)
-    sweep.add_argument("--gamma", required=True, metavar="START:STOP:COUNT",
-                       help="Gamma values, e.g. -1:1:21 (passes through 0 when it is a grid point)")
+    sweep.add_argument("--gamma", metavar="START:STOP:COUNT",
+                       help="Gamma values, e.g. -1:1:21 (contains 0 exactly)")
+    sweep.add_argument("--grid", action="append", default=[], metavar="KEY=START:STOP:COUNT",
+                       help="a grid axis over any problem key, e.g. Gamma=0:2:11 or target.x=0.2:0.6:5 "
+                       "(repeatable: the product grid)")
     sweep.add_argument("--jobs", type=int, default=1, help="processes (default 1)")
+    sweep.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run the chains on a Dask distributed scheduler (extra [dask]); "
+                       "--out must be on a filesystem the workers share")
     sweep.add_argument("--chains", type=int, default=1,
                        help="independent continuation chains the grid is cut into (default 1); "
                        "results depend on this, never on --jobs")
@@ -146,16 +152,29 @@ def cmd_solve(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from .sweep import parse_grid, run_sweep
+    from .sweep import parse_axis, parse_range, run_sweep
 
     _check_settings(args)
     if args.jobs < 1 or args.chains < 1:
         raise InputError("--jobs and --chains: must be >= 1")
-    gammas = parse_grid(args.gamma)
+    axes = [("parameters.Gamma", parse_range(args.gamma))] if args.gamma else []
+    axes += [parse_axis(text) for text in args.grid]
+    if not axes:
+        raise InputError("give --gamma START:STOP:COUNT or at least one --grid KEY=START:STOP:COUNT")
+    if len({k for k, _ in axes}) != len(axes):
+        raise InputError("a key is swept twice")
     spec = load_spec(args)
+    for key, values in axes:      # every point is validated before anything is solved
+        for value in values:
+            spec.with_overrides({key: value})
+    if args.scheduler:
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            raise InputError("--scheduler needs Dask: python -m pip install -e \".[dask]\"") from None
     out = args.out or Path("results") / f"{spec.name}-sweep"
-    rows = run_sweep(spec, gammas, out, jobs=args.jobs, chains=args.chains, resume=args.resume,
-                     solve_kwargs=_solve_kwargs(args))
+    rows = run_sweep(spec, axes, out, jobs=args.jobs, chains=args.chains, resume=args.resume,
+                     solve_kwargs=_solve_kwargs(args), scheduler=args.scheduler)
     failed = [r for r in rows if not r["success"]]
     print(f"{spec.name}: {len(rows) - len(failed)}/{len(rows)} points solved; wrote {out}/sweep.csv")
     return EXIT_OK if not failed else EXIT_FAILED

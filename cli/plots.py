@@ -87,19 +87,19 @@ def plot_time(folder: Path, solution: dict, traj: dict, controls: dict):
     _save(fig, folder, "time")
 
 
-def plot_sweep(folder: Path, rows: list[dict], name: str):
-    """The optimum against Gamma, failed points marked."""
+def plot_sweep(folder: Path, rows: list[dict], name: str, key: str = "gamma"):
+    """The optimum against the swept key (Gamma by default), failed points marked."""
     fig, ax = plt.subplots(figsize=(6, 4))
-    g = np.array([r["gamma"] for r in rows])
+    g = np.array([r[key] for r in rows])
     obj = np.array([r["objective"] if r["objective"] is not None else np.nan for r in rows], float)
     ok = np.array([r["success"] for r in rows], bool)
     ax.plot(g[ok], obj[ok], "o-", label="solved")
     if (~ok).any():
         ax.plot(g[~ok], np.where(np.isfinite(obj[~ok]), obj[~ok], np.nanmin(obj) if ok.any() else 0),
                 "rx", label="not converged")
-    ax.set_xlabel("Γ")
+    ax.set_xlabel("Γ" if key == "gamma" else key)
     ax.set_ylabel("objective")
-    ax.set_title(f"{name}: optimum against circulation")
+    ax.set_title(f"{name}: optimum against {'circulation' if key == 'gamma' else key}")
     ax.legend()
     _save(fig, folder, "sweep")
 

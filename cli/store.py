@@ -51,8 +51,11 @@ def verify_folder(folder: Path) -> dict:
 def replot(folder: Path):
     folder = Path(folder)
     if (folder / "sweep.csv").is_file() and not (folder / "solution.json").is_file():
-        from .sweep import read_sweep
+        from .sweep import OUTCOME_COLUMNS, read_sweep
 
-        plots.plot_sweep(folder, read_sweep(folder / "sweep.csv"), folder.name)
+        rows = read_sweep(folder / "sweep.csv")
+        keys = [k for k in rows[0] if k not in OUTCOME_COLUMNS] if rows else []
+        if len(keys) == 1:
+            plots.plot_sweep(folder, rows, folder.name, keys[0])
         return
     plots.plot_result(folder, *load_result(folder))

@@ -1,55 +1,107 @@
-"""Gamma sweeps with continuation: each point warm-starts from its solved neighbour.
+"""Parameter sweeps with continuation: each point warm-starts from its solved neighbour.
 
-The grid is cut into ``chains`` contiguous continuation chains (default one); ``jobs``
-processes run chains side by side. Results depend on the chains, never on the jobs. Every
-point is its own result folder written atomically, so a killed sweep keeps what finished
-and ``--resume`` recomputes only missing or failed points; sweep.csv is rebuilt from the
-point folders, so it is the same whether or not the sweep was interrupted.
+A sweep is a grid over one or more problem keys (``--gamma`` is the grid over
+``parameters.Gamma``; ``--grid KEY=START:STOP:COUNT`` adds any key). The points are visited in
+boustrophedon order (the last key runs back and forth) so neighbours in the chain are
+neighbours in the grid, and the chain is cut into ``chains`` contiguous pieces. ``jobs``
+processes (or a Dask cluster, ``scheduler``) run the pieces side by side: results depend on
+the chains, never on the jobs or the scheduler.
+
+Every point is its own result folder written atomically, and each warm start is rebuilt from
+the neighbour's saved files, so a killed sweep keeps what finished and ``resume`` recomputes
+only missing or failed points, repeating exactly what an uninterrupted sweep would have done.
+sweep.csv is rebuilt from the point folders after every chain.
 """
 from __future__ import annotations
 
+import itertools
 import json
+import shutil
 import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
 
-from .results import csv_text, load_result, write_text_atomic
+from .results import load_result, write_text_atomic
 
-SWEEP_COLUMNS = ("gamma", "status", "success", "objective", "final_time", "iterations",
-                 "solve_seconds", "max_defect")
-
-
-class GridError(ValueError):
-    pass
+OUTCOME_COLUMNS = ("status", "success", "objective", "final_time", "iterations", "solve_seconds",
+                   "max_defect")
+SWEEP_COLUMNS = ("gamma", *OUTCOME_COLUMNS)   # the columns of a Gamma sweep
+SHORT = {"parameters.Gamma": "gamma"}          # column names of common keys
 
 
-def parse_grid(text: str) -> list[float]:
+def column(key: str) -> str:
+    return SHORT.get(key, key)
+
+
+def parse_range(text: str, what: str = "--gamma") -> list[float]:
     """START:STOP:COUNT -> COUNT values (rounded to 12 digits so that 0 is exactly 0)."""
     from problems import ProblemError
 
     parts = text.split(":")
     try:
-        start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
         if len(parts) != 3:
             raise ValueError
-    except (ValueError, IndexError):
-        raise ProblemError("--gamma", text, "expected START:STOP:COUNT, e.g. -1:1:21") from None
+        start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise ProblemError(what, text, "expected START:STOP:COUNT, e.g. -1:1:21") from None
     if count < 1 or not (np.isfinite(start) and np.isfinite(stop)):
-        raise ProblemError("--gamma", text, "COUNT must be >= 1 and START, STOP finite")
+        raise ProblemError(what, text, "COUNT must be >= 1 and START, STOP finite")
     return [float(np.round(g, 12)) + 0.0 for g in np.linspace(start, stop, count)]
 
 
-def point_folder(out: Path, i: int, gamma: float) -> Path:
-    return out / f"{i:03d}_gamma_{gamma:+.6f}"
+parse_grid = parse_range   # the Gamma form
 
 
-def _row(gamma: float, record: dict) -> dict:
-    return {"gamma": gamma, "status": record["status"], "success": bool(record["success"]),
-            "objective": record["objective"], "final_time": record["final_time"],
-            "iterations": record["iterations"], "solve_seconds": record["timings"]["t_solve"],
-            "max_defect": record["verification"].get("max_defect")}
+def parse_axis(text: str) -> tuple[str, list[float]]:
+    """KEY=START:STOP:COUNT; a bare parameter name (Gamma) means parameters.NAME."""
+    from models.parameters import NAMES
+    from problems import ProblemError
+
+    key, sep, values = text.partition("=")
+    if not sep or not key:
+        raise ProblemError("--grid", text, "expected KEY=START:STOP:COUNT, e.g. Gamma=0:2:11")
+    key = key.strip()
+    if key in NAMES:
+        key = f"parameters.{key}"
+    return key, parse_range(values.strip(), f"--grid {key}")
+
+
+def grid_points(axes: list[tuple[str, list[float]]]) -> list[dict]:
+    """All points of the product grid, in product order (the index of each point)."""
+    keys = [k for k, _ in axes]
+    return [dict(zip(keys, combo)) for combo in itertools.product(*(v for _, v in axes))]
+
+
+def chain_order(axes) -> list[int]:
+    """Indices of the grid points in boustrophedon order."""
+    shape = [len(v) for _, v in axes]
+    order, index = [], np.arange(int(np.prod(shape))).reshape(shape)
+
+    def walk(block, reverse):
+        if block.ndim == 1:
+            order.extend((block[::-1] if reverse else block).tolist())
+            return
+        rows = range(block.shape[0])
+        for n, r in enumerate(reversed(rows) if reverse else rows):
+            walk(block[r], (n % 2 == 1) != reverse)
+    walk(index, False)
+    return order
+
+
+def point_folder(out: Path, i: int, point: dict) -> Path:
+    label = "_".join(f"{column(k).split('.')[-1]}{v:+.6f}" for k, v in point.items())
+    return out / f"{i:03d}_{label}"
+
+
+def _row(point: dict, record: dict) -> dict:
+    row = {column(k): v for k, v in point.items()}
+    row.update(status=record["status"], success=bool(record["success"]),
+               objective=record["objective"], final_time=record["final_time"],
+               iterations=record["iterations"], solve_seconds=record["timings"]["t_solve"],
+               max_defect=record["verification"].get("max_defect"))
+    return row
 
 
 def _saved(folder: Path) -> dict | None:
@@ -77,7 +129,7 @@ def _guess_from_folder(folder: Path):
     return Guess(state, control, float(solution["final_time"]))
 
 
-def run_chain(spec, chain: list[tuple[int, float]], out: Path, resume: bool, solve_kwargs: dict,
+def run_chain(spec, chain: list[tuple[int, dict]], out: Path, resume: bool, solve_kwargs: dict,
               progress=None) -> list[tuple[int, dict]]:
     """Solve the points of one chain in order, each warm-started from the previous success."""
     from problems.solve import solve
@@ -85,66 +137,102 @@ def run_chain(spec, chain: list[tuple[int, float]], out: Path, resume: bool, sol
     from .store import write_outcome
 
     rows, guess = [], None
-    for n, (i, gamma) in enumerate(chain):
-        folder = point_folder(out, i, gamma)
+    for i, point in chain:
+        folder = point_folder(Path(out), i, point)
         saved = _saved(folder) if resume else None
         if saved is not None and saved.get("success"):
-            rows.append((i, _row(gamma, saved)))
-            guess = _guess_from_folder(folder)
+            rows.append((i, _row(point, saved)))
         else:
             kwargs = dict(solve_kwargs)
             if guess is not None:      # continuation: the neighbour first, then --starts - 1 more
                 kwargs["starts"] = kwargs.get("starts") or 1
-            result = solve(spec.with_overrides({"parameters.Gamma": gamma}), guess=guess, **kwargs)
-            record = write_outcome(folder, result, plot=False)
-            rows.append((i, _row(gamma, record)))
-            if result.solution.success:
-                # from the files, not from memory: a resumed sweep then starts each point from
-                # exactly the guess an uninterrupted sweep used
-                guess = _guess_from_folder(folder)
+            try:
+                result = solve(spec.with_overrides(point), guess=guess, **kwargs)
+            except ValueError as exc:   # a point the problem cannot take (e.g. outside a range)
+                rows.append((i, {**{column(k): v for k, v in point.items()}, "status": "invalid",
+                                 "success": False, **dict.fromkeys(OUTCOME_COLUMNS[2:]),
+                                 "error": str(exc)}))
+                guess = None
+                if progress:
+                    progress(rows[-1][1])
+                continue
+            saved = write_outcome(folder, result, plot=False)
+            rows.append((i, _row(point, saved)))
+        # from the files, not from memory: a resumed sweep then starts each point from exactly
+        # the guess an uninterrupted sweep used
+        guess = _guess_from_folder(folder) if saved.get("success") else guess
         if progress:
             progress(rows[-1][1])
     return rows
 
 
-def _chains(gammas: list[float], chains: int) -> list[list[tuple[int, float]]]:
-    indexed = list(enumerate(gammas))
-    return [list(c) for c in np.array_split(np.array(indexed, dtype=object), min(chains, len(gammas))) if len(c)]
+def _pieces(order: list[int], chains: int) -> list[list[int]]:
+    return [list(p) for p in np.array_split(np.array(order), min(chains, len(order))) if len(p)]
 
 
-def run_sweep(spec, gammas, out: Path, jobs: int = 1, chains: int = 1, resume: bool = False,
-              solve_kwargs: dict | None = None) -> list[dict]:
-    """Run the sweep and write sweep.csv and sweep.png into ``out``."""
+def run_sweep(spec, axes, out: Path, jobs: int = 1, chains: int = 1, resume: bool = False,
+              solve_kwargs: dict | None = None, scheduler: str | None = None,
+              progress: bool = True) -> list[dict]:
+    """Run the sweep over ``axes`` (a list of (key, values), or a list of Gamma values).
+
+    Writes sweep.csv (rows in grid order) and the sweep plot into ``out``; returns the rows.
+    """
     from . import plots
 
+    if axes and not isinstance(axes[0], tuple):
+        axes = [("parameters.Gamma", list(axes))]
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    for stale in out.glob(".*.partial"):      # left by a killed run: never complete, never used
+        shutil.rmtree(stale, ignore_errors=True)
+    points = grid_points(axes)
+    parts = [[(i, points[i]) for i in piece] for piece in _pieces(chain_order(axes), chains)]
     solve_kwargs = solve_kwargs or {}
-    parts = [[(int(i), float(g)) for i, g in c] for c in _chains(gammas, chains)]
-    bar = _Progress(len(gammas))
+    bar = _Progress(len(points), enabled=progress)
     results: dict[int, dict] = {}
-    if jobs == 1 or len(parts) == 1:
+    columns = [column(k) for k, _ in axes] + list(OUTCOME_COLUMNS)
+
+    def collect(rows):
+        for i, row in rows:
+            results[i] = row
+        write_sweep(out, [results[i] for i in sorted(results)], columns)
+
+    if scheduler:
+        from distributed import Client, as_completed as dask_completed
+
+        with Client(scheduler) as client:
+            futures = [client.submit(run_chain, spec, c, str(out), resume, solve_kwargs, pure=False)
+                       for c in parts]
+            for fut in dask_completed(futures):
+                rows = fut.result()
+                collect(rows)
+                for _, row in rows:
+                    bar.step(row)
+    elif jobs == 1 or len(parts) == 1:
         for chain in parts:
-            results.update(run_chain(spec, chain, out, resume, solve_kwargs, bar.step))
+            collect(run_chain(spec, chain, out, resume, solve_kwargs, bar.step))
     else:
         with ProcessPoolExecutor(max_workers=min(jobs, len(parts))) as pool:
             futures = [pool.submit(run_chain, spec, c, out, resume, solve_kwargs) for c in parts]
             for fut in as_completed(futures):
-                for i, row in fut.result():
-                    results[i] = row
+                rows = fut.result()
+                collect(rows)
+                for _, row in rows:
                     bar.step(row)
     rows = [results[i] for i in sorted(results)]
-    write_sweep(out, rows)
-    plots.plot_sweep(out, rows, spec.name)
+    write_sweep(out, rows, columns)
+    if len(axes) == 1:
+        plots.plot_sweep(out, rows, spec.name, column(axes[0][0]))
     bar.done()
     return rows
 
 
-def write_sweep(out: Path, rows: list[dict]):
-    lines = [",".join(SWEEP_COLUMNS)]
-    for r in rows:
-        lines.append(",".join("" if r[c] is None else (repr(float(r[c])) if isinstance(r[c], float) else str(r[c]))
-                              for c in SWEEP_COLUMNS))
+def write_sweep(out: Path, rows: list[dict], columns=SWEEP_COLUMNS):
+    def cell(v):
+        if v is None:
+            return ""
+        return repr(float(v)) if isinstance(v, (float, np.floating)) else str(v)
+    lines = [",".join(columns)] + [",".join(cell(r.get(c)) for c in columns) for r in rows]
     write_text_atomic(out / "sweep.csv", "\n".join(lines) + "\n")
 
 
@@ -153,28 +241,36 @@ def read_sweep(path: Path) -> list[dict]:
     header = text[0].split(",")
     rows = []
     for line in text[1:]:
-        v = dict(zip(header, line.split(",")))
-        rows.append({"gamma": float(v["gamma"]), "status": v["status"], "success": v["success"] == "True",
-                     "objective": float(v["objective"]) if v["objective"] else None,
-                     "final_time": float(v["final_time"]) if v["final_time"] else None,
-                     "iterations": int(v["iterations"]) if v["iterations"] else None,
-                     "solve_seconds": float(v["solve_seconds"]) if v["solve_seconds"] else None,
-                     "max_defect": float(v["max_defect"]) if v["max_defect"] else None})
+        row = {}
+        for key, value in zip(header, line.split(",")):
+            if key in ("status",):
+                row[key] = value
+            elif key == "success":
+                row[key] = value == "True"
+            elif key == "iterations":
+                row[key] = int(value) if value else None
+            else:
+                row[key] = float(value) if value else None
+        rows.append(row)
     return rows
 
 
 class _Progress:
     """A one-line progress bar on stderr."""
 
-    def __init__(self, total: int):
-        self.total, self.count = total, 0
+    def __init__(self, total: int, enabled: bool = True):
+        self.total, self.count, self.enabled = total, 0, enabled
 
     def step(self, row: dict):
         self.count += 1
+        if not self.enabled:
+            return
         filled = int(30 * self.count / self.total)
+        where = ", ".join(f"{k}={v:+.4g}" for k, v in row.items() if k not in OUTCOME_COLUMNS and k != "error")
         sys.stderr.write(f"\r[{'#' * filled}{'.' * (30 - filled)}] {self.count}/{self.total}  "
-                         f"Gamma={row['gamma']:+.4f} {row['status']:<16}")
+                         f"{where} {row['status']:<16}")
         sys.stderr.flush()
 
     def done(self):
-        sys.stderr.write("\n")
+        if self.enabled:
+            sys.stderr.write("\n")

@@ -172,7 +172,7 @@ def from_dict(spec: dict, shell: Shell | None = None) -> Curve:
     """Build a curve from its results-file form, e.g. ``{"type": "circle", "radius": 0.3}``."""
     spec = dict(spec)
     kind = spec.pop("type", None)
-    if kind not in CURVES:
+    if not isinstance(kind, str) or kind not in CURVES:
         raise CurveError(f"curve type: expected one of {', '.join(CURVES)}, got {kind!r}")
     cls = CURVES[kind]
     allowed = {f for f in cls.__dataclass_fields__ if f != "shell"}

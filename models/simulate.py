@@ -15,7 +15,14 @@ from .reduced import ReducedModel
 def integrate(f, y0, t_eval, rtol: float = 1e-11, atol: float = 1e-12):
     """Integrate y' = f(t, y) (f may return a CasADi DM) and sample it at t_eval."""
     t_eval = np.asarray(t_eval, dtype=float)
-    sol = solve_ivp(lambda t, y: np.asarray(f(t, y), dtype=float).ravel(), (t_eval[0], t_eval[-1]),
+
+    def rhs(t, y):
+        dy = np.asarray(f(t, y), dtype=float).ravel()
+        if not np.all(np.isfinite(dy)):   # DOP853 would shrink its step forever on NaN
+            raise FloatingPointError(f"non-finite right-hand side at t = {t:.6g}")
+        return dy
+
+    sol = solve_ivp(rhs, (t_eval[0], t_eval[-1]),
                     np.asarray(y0, dtype=float), method="DOP853", t_eval=t_eval,
                     rtol=rtol, atol=atol)
     if sol.status != 0:

@@ -17,12 +17,23 @@ def simulate_interval(problem, x_start, u, t0, t1, rtol=RTOL, atol=ATOL) -> np.n
     f, p = problem.dynamics, problem.p
     u = np.asarray(u, dtype=float)
 
+    class NotFinite(Exception):
+        pass
+
     def rhs(_t, x):
-        return np.asarray(f(x, u, p)).ravel()
+        dx = np.asarray(f(x, u, p), dtype=float).ravel()
+        if not np.all(np.isfinite(dx)):   # DOP853 would shrink its step forever on NaN
+            raise NotFinite
+        return dx
 
     if t1 <= t0:
         return np.asarray(x_start, dtype=float)
-    sim = solve_ivp(rhs, (t0, t1), x_start, method="DOP853", rtol=rtol, atol=atol)
+    if not np.all(np.isfinite(x_start)):
+        return np.full(np.size(x_start), np.nan)
+    try:
+        sim = solve_ivp(rhs, (t0, t1), x_start, method="DOP853", rtol=rtol, atol=atol)
+    except NotFinite:
+        return np.full(np.size(x_start), np.nan)
     if sim.status != 0:
         return np.full(np.size(x_start), np.nan)
     return sim.y[:, -1]

@@ -1,0 +1,87 @@
+"""Sweeps survive kill -9, resume without duplicates, and do not depend on --jobs or Dask."""
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+import problems
+from cli.sweep import run_sweep
+
+GAMMAS = [0.0, 0.1, 0.2, 0.3]
+SETTINGS = dict(intervals=16, starts=1)
+ARGS = ["--gamma", "0:0.3:4", "--intervals", "16", "--starts", "1", "--chains", "2"]
+
+
+def table(folder):
+    """sweep.csv without the wall-clock column (the only one that may differ between runs)."""
+    with open(folder / "sweep.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    for row in rows:
+        row.pop("solve_seconds")
+    return rows
+
+
+def sweep_cli(out, *extra):
+    return subprocess.Popen([sys.executable, "-m", "cli.main", "sweep", "transfer-circle", *ARGS,
+                             "--out", str(out), *extra], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reference")
+    run = sweep_cli(out)
+    _, err = run.communicate(timeout=600)
+    assert run.returncode == 0, err
+    return out
+
+
+def test_sweep_table_does_not_depend_on_jobs(reference, tmp_path):
+    run = sweep_cli(tmp_path / "jobs2", "--jobs", "2")
+    _, err = run.communicate(timeout=600)
+    assert run.returncode == 0, err
+    assert table(tmp_path / "jobs2") == table(reference)
+
+
+def test_resume_after_kill_9_recomputes_only_what_is_missing(reference, tmp_path):
+    out = tmp_path / "killed"
+    run = sweep_cli(out)
+    deadline = time.time() + 300
+    while not list(out.glob("0*/solution.json")) and time.time() < deadline:
+        time.sleep(0.05)
+    os.kill(run.pid, signal.SIGKILL)
+    run.wait()
+    kept = {p.parent.name: p.stat().st_mtime_ns for p in out.glob("0*/solution.json")}
+    assert 1 <= len(kept) < len(GAMMAS), "the kill must land mid-sweep"
+    resumed = sweep_cli(out, "--resume")
+    _, err = resumed.communicate(timeout=600)
+    assert resumed.returncode == 0, err
+    # finished points were kept, not recomputed; no point is duplicated; no partial folder left
+    assert {p.parent.name: p.stat().st_mtime_ns for p in out.glob("0*/solution.json")
+            if p.parent.name in kept} == kept
+    assert sorted(p.name for p in out.iterdir() if p.is_dir()) == sorted(
+        p.name for p in reference.iterdir() if p.is_dir())
+    assert not list(out.glob(".*partial"))
+    assert table(out) == table(reference)
+
+
+def test_sweep_on_a_dask_local_cluster_gives_the_same_table(reference, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    spec = problems.load_problem("transfer-circle")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        run_sweep(spec, GAMMAS, tmp_path / "dask", chains=2, solve_kwargs=SETTINGS,
+                  scheduler=cluster.scheduler_address, progress=False)
+    assert table(tmp_path / "dask") == table(reference)
+
+
+def test_a_failed_point_is_recorded_and_the_sweep_goes_on(tmp_path):
+    spec = problems.load_problem("transfer-circle")
+    rows = run_sweep(spec, [0.0, 0.1], tmp_path, solve_kwargs=dict(intervals=16, starts=1, max_iter=3),
+                     progress=False)
+    assert [r["status"] for r in rows] == ["iteration_limit", "iteration_limit"]
+    assert len(list(tmp_path.glob("0*/solution.json"))) == 2

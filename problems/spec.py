@@ -120,6 +120,7 @@ REQUIRED_TABLES = {"transfer": ("parameters", "curve", "bounds", "target"),
                    "hold": ("parameters", "curve", "bounds", "hold"),
                    "hold-longest": ("parameters", "curve", "bounds", "hold")}
 
+TRANSFER_STARTS = 4
 SOLVER_DEFAULTS = {"method": "multiple-shooting", "intervals": 40, "degree": 3,
                    "scheme": "legendre", "substeps": 4, "starts": 1, "tf_min": 0.0,
                    "tf_max": 100.0, "refine": False, "max_iter": 3000, "seed": 0}
@@ -153,7 +154,10 @@ class ProblemSpec:
 
     @property
     def solver(self) -> dict:
-        return {**SOLVER_DEFAULTS, **self.data.get("solver", {})}
+        """Solver settings with defaults; time-optimal transfers default to several starts
+        (their local optima are many: see model-notes), holding problems to one."""
+        defaults = {**SOLVER_DEFAULTS, "starts": TRANSFER_STARTS if self.kind == "transfer" else 1}
+        return {**defaults, **self.data.get("solver", {})}
 
     @property
     def start(self) -> dict:

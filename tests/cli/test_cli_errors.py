@@ -96,3 +96,20 @@ def test_failed_solve_exits_1_and_still_writes_the_result(tmp_path):
     record = json.loads((out / "solution.json").read_text())
     assert record["status"] == "iteration_limit" and record["success"] is False
     assert (out / "trajectory.csv").is_file() and (out / "controls.csv").is_file()
+
+
+def test_solve_verify_plot_round_trip(tmp_path):
+    out = tmp_path / "r"
+    assert ocp("solve", "hold-circle", "--intervals", "12", "--out", out).returncode == 0
+    for name in ("path.png", "path.pdf", "time.png", "time.pdf"):
+        (out / name).unlink()
+    run = ocp("plot", out)
+    assert run.returncode == 0 and all((out / n).is_file() for n in ("path.png", "time.pdf"))
+    run = ocp("verify", out)
+    assert run.returncode == 0 and "full-model deviation from the saved trajectory" in run.stdout
+    # a tampered control makes verification fail
+    lines = (out / "controls.csv").read_text().splitlines()
+    t0, t1, sdot, omega = lines[3].split(",")
+    lines[3] = ",".join([t0, t1, str(float(sdot) + 0.5), omega])
+    (out / "controls.csv").write_text("\n".join(lines) + "\n")
+    assert ocp("verify", out).returncode == 1

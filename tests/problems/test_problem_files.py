@@ -118,3 +118,11 @@ def test_overrides_are_validated_like_the_file():
 def test_gamma_override_moves_the_rest_level_set():
     spec = load_problem("transfer-circle").with_overrides({"parameters.Gamma": 0.5})
     assert spec.level_set() == pytest.approx((-0.05, -0.1, 0.0))
+
+
+def test_transfers_default_to_several_starts_and_holds_to_one():
+    data = load_problem("transfer-circle").data
+    data = {**data, "solver": {}}
+    assert problems.spec.validate(data, "x").solver["starts"] == problems.spec.TRANSFER_STARTS > 1
+    hold = {**load_problem("hold-circle").data, "solver": {}}
+    assert problems.spec.validate(hold, "x").solver["starts"] == 1

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import math
 import os
 import shutil
 import tempfile
@@ -16,6 +15,8 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
+
+from ocp.solution import jsonable  # noqa: F401  (re-exported for the writers)
 
 TRAJECTORY_COLUMNS = ("t", "x", "y", "alpha", "s", "sdot", "Omega", "xi", "eta", "v1", "v2", "omega")
 CONTROL_COLUMNS = ("t_start", "t_end", "sdot", "Omega")
@@ -33,23 +34,6 @@ def versions() -> dict:
 def _ipopt_version() -> str:
     """CasADi does not expose IPOPT's version; its build info names the bundled plugin."""
     return f"bundled with casadi {ca.__version__}"
-
-
-def jsonable(value):
-    """JSON-safe copy: numpy to builtins, non-finite floats to None."""
-    if isinstance(value, dict):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return jsonable(value.tolist())
-    if isinstance(value, (bool, np.bool_)):
-        return bool(value)
-    if isinstance(value, (int, np.integer)):
-        return int(value)
-    if isinstance(value, (float, np.floating)):
-        return float(value) if math.isfinite(value) else None
-    return value
 
 
 def write_text_atomic(path: Path, text: str):

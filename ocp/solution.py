@@ -8,7 +8,7 @@ from typing import Any, Callable, Dict, List, Optional
 
 import numpy as np
 
-__all__ = ["Solution", "STATUS", "map_status"]
+__all__ = ["Solution", "STATUS", "map_status", "jsonable"]
 
 #: IPOPT ``return_status`` -> engine status (anything else is "failed").
 STATUS = {
@@ -56,6 +56,10 @@ def _jsonable(value):
     if value is None or isinstance(value, str):
         return value
     return str(value)
+
+
+#: Public name of the JSON conversion, for writers of result files.
+jsonable = _jsonable
 
 
 @dataclass(eq=False)

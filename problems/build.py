@@ -33,9 +33,9 @@ class Built:
         return list(self.problem.p)
 
 
-def _effort(model: ReducedModel, weight: float) -> ca.Function:
+def _effort(model: ReducedModel, weight: float, scale: float = 1.0) -> ca.Function:
     z, u, p = model.z, ca.SX.sym("u", 2), model.p
-    return ca.Function("effort", [z, u, p], [u[0] ** 2 + weight * u[1] ** 2])  # int s'^2 + w Omega^2
+    return ca.Function("effort", [z, u, p], [scale * (u[0] ** 2 + weight * u[1] ** 2)])  # scale int s'^2 + w Omega^2
 
 
 def _hold_path(model: ReducedModel, point) -> ca.Function:
@@ -86,7 +86,7 @@ def build(spec: ProblemSpec) -> Built:
         else:  # hold-longest: maximise the horizon; a small effort term keeps controls regular
             horizon_max = float(hold["horizon_max"])
             extra = dict(tf=(max(solver["tf_min"], 1e-3), horizon_max), tf_guess=0.5 * horizon_max,
-                         mayer=_time(model, -1.0), lagrange=_effort(model, 1e-4 * weight))
+                         mayer=_time(model, -1.0), lagrange=_effort(model, weight, scale=1e-4))
         problem = ocp.OCP(
             **common, **extra, path=_hold_path(model, point), g_lb=[-tol, -tol], g_ub=[tol, tol],
             x0_lb=[*point, a0[0], s0[0]], x0_ub=[*point, a0[1], s0[1]])

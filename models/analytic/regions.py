@@ -73,14 +73,17 @@ def indefinite_holding_possible(params: Parameters, x: float, y: float, scheme: 
 
 
 def holding_time(control, omega_max: float = math.inf, rho_max: float = math.inf,
-                 samples: int = 4001) -> float:
-    """How long ``control`` keeps |Omega| <= omega_max and rho <= rho_max.
+                 samples: int = 4001, sdot_max: float = math.inf) -> float:
+    """How long ``control`` keeps |Omega| <= omega_max, rho <= rho_max and |s'| <= sdot_max.
 
     Parameters
     ----------
     control : HoldingControl
     omega_max, rho_max : float
         Bounds on the rotor speed and on the mass distance from the body origin.
+    sdot_max : float
+        Bound on the mass speed along its curve: |phi_dot| (rad per time unit) for the circle
+        scheme "rho" (s = phi - phi_bar), |rho_dot| for the slider scheme "phi" (s = +-rho).
     samples : int
         Grid on which a first violation is bracketed (then refined by Brent's method);
         a violation shorter than the grid spacing can be missed.
@@ -100,7 +103,9 @@ def holding_time(control, omega_max: float = math.inf, rho_max: float = math.inf
     """
     def excess(t):
         s = control.evaluate(np.atleast_1d(t))
-        ratio = np.maximum(np.abs(s.Omega) / omega_max, s.rho / rho_max)
+        sdot = s.phi_dot if control.scheme == "rho" else s.rho_dot
+        ratio = np.maximum(np.maximum(np.abs(s.Omega) / omega_max, np.abs(s.rho) / rho_max),
+                           np.abs(sdot) / sdot_max)
         return np.where(np.isfinite(ratio), ratio, np.inf) - 1.0
 
     if excess(0.0)[0] > 0.0:

@@ -20,6 +20,7 @@ from .full_check import deviations
 from .spec import ProblemSpec
 
 TRAJECTORY_SAMPLES = 8   # dense samples per interval in trajectory.csv
+BOTH = ("multiple-shooting", "collocation")
 
 
 @dataclass
@@ -48,15 +49,17 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
     ipopt = {"max_iter": max_iter or sv["max_iter"]}
     options = dict(degree=degree, scheme=sv["scheme"], substeps=sv["substeps"], ipopt=ipopt,
                    verbose=verbose, max_seconds=max_seconds)
-    if starts > 1:
+    # "both": every start is solved by both transcriptions and the best is kept
+    methods = BOTH if method == "both" else (method,)
+    if starts > 1 or len(methods) > 1:
         gaits = gait_guesses(built)
         builders = [lambda problem, rng, g=g: g for g in gaits]
-        sol = multistart(built.problem, starts, sv["seed"], (method,), intervals, guess,
+        sol = multistart(built.problem, starts, sv["seed"], methods, intervals, guess,
                          builders=builders, refine=refine, **options)
     else:
         sol = ocp.solve(built.problem, method=method, intervals=intervals, guess=guess,
                         refine=refine, **options)
-    return outcome(built, sol, method=method, intervals=intervals, degree=degree, starts=starts)
+    return outcome(built, sol, method=sol.method, intervals=intervals, degree=degree, starts=starts)
 
 
 def outcome(built: Built, sol: ocp.Solution, **settings) -> Outcome:

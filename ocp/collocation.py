@@ -113,6 +113,8 @@ class DirectCollocation(Transcription):
     scheme : {"legendre", "radau"}
     expand : bool
         See :class:`~ocp.transcription.Transcription`.
+    **engine
+        ``derivatives``, ``compile``, ``threads``: see :class:`~ocp.transcription.Transcription`.
 
     Notes
     -----
@@ -130,10 +132,10 @@ class DirectCollocation(Transcription):
     option_names = ("degree", "scheme")
 
     def __init__(self, problem, mesh, degree: int = 3, scheme: str = "legendre",
-                 expand: bool = True):
+                 expand: bool = True, **engine):
         self.table = collocation_scheme(degree, scheme)
         self.degree, self.scheme, self.n_inner = self.table.degree, scheme, self.table.degree
-        super().__init__(problem, mesh, expand=expand)
+        super().__init__(problem, mesh, expand=expand, **engine)
 
     def inner_fractions(self) -> np.ndarray:
         return self.table.tau

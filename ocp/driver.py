@@ -18,7 +18,9 @@ def solve(problem, method: str = "multiple-shooting", intervals=50, degree: int 
           refine: bool = False, starts: int = 1, seed: int = 0,
           max_seconds: Optional[float] = None, *, substeps: int = 1,
           methods: Optional[Sequence[str]] = None, tol: float = 1e-6, max_passes: int = 5,
-          expand: bool = True, verbose: bool = False, verify: bool = True) -> Solution:
+          expand: bool = True, verbose: bool = False, verify: bool = True,
+          derivatives: str = "structured", compile: Optional[bool] = None,
+          threads: int = 1) -> Solution:
     """Transcribe and solve an OCP.
 
     Parameters
@@ -54,6 +56,9 @@ def solve(problem, method: str = "multiple-shooting", intervals=50, degree: int 
         Let IPOPT print.
     verify : bool
         Re-simulate the solution (forced on when refining).
+    derivatives, compile, threads
+        How derivatives are formed and evaluated (see
+        :class:`~ocp.transcription.Transcription`).
 
     Returns
     -------
@@ -61,7 +66,8 @@ def solve(problem, method: str = "multiple-shooting", intervals=50, degree: int 
         A failed solve is reported through ``Solution.status``, not raised.
     """
     options = dict(degree=degree, scheme=scheme, substeps=substeps, expand=expand, ipopt=ipopt,
-                   verbose=verbose, max_seconds=max_seconds, verify=verify)
+                   verbose=verbose, max_seconds=max_seconds, verify=verify,
+                   derivatives=derivatives, compile=compile, threads=threads)
     if starts > 1 or (methods is not None and len(methods) > 1):
         return multistart(problem, starts, seed, methods or (method,), intervals, guess,
                           refine=refine, tol=tol, max_passes=max_passes, **options)

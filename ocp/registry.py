@@ -20,7 +20,10 @@ TRANSCRIPTIONS: Dict[str, Type[Transcription]] = {
 #: Options of :meth:`Transcription.solve`.
 SOLVE_OPTIONS = ("ipopt", "verbose", "max_seconds", "verify")
 #: Options accepted by at least one transcription constructor.
-TRANSCRIPTION_OPTIONS = ("degree", "scheme", "substeps", "expand")
+TRANSCRIPTION_OPTIONS = ("degree", "scheme", "substeps", "expand", "derivatives", "compile",
+                         "threads")
+#: Options every transcription accepts (see :class:`~ocp.transcription.Transcription`).
+ENGINE_OPTIONS = ("expand", "derivatives", "compile", "threads")
 
 
 def split_options(options: dict) -> Tuple[dict, dict]:
@@ -42,14 +45,15 @@ def make_transcription(problem, method: str = "multiple-shooting", mesh=50, **op
         A key of :data:`TRANSCRIPTIONS`.
     mesh : Mesh or int
     **options
-        Transcription options (``degree``, ``scheme``, ``substeps``, ``expand``);
-        those the chosen class does not use are ignored.
+        Transcription options (``degree``, ``scheme``, ``substeps``, ``expand``,
+        ``derivatives``, ``compile``, ``threads``); those the chosen class does not use
+        are ignored.
     """
     if method not in TRANSCRIPTIONS:
         raise ValueError(f"unknown method {method!r}; choose from {sorted(TRANSCRIPTIONS)}")
     cls = TRANSCRIPTIONS[method]
     split_options(options)
-    kept = {k: v for k, v in options.items() if k in cls.option_names or k == "expand"}
+    kept = {k: v for k, v in options.items() if k in cls.option_names or k in ENGINE_OPTIONS}
     return cls(problem, mesh, **kept)
 
 

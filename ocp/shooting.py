@@ -46,6 +46,8 @@ class MultipleShooting(Transcription):
         RK4 steps per interval (M >= 1).
     expand : bool
         See :class:`~ocp.transcription.Transcription`.
+    **engine
+        ``derivatives``, ``compile``, ``threads``: see :class:`~ocp.transcription.Transcription`.
 
     Notes
     -----
@@ -58,12 +60,12 @@ class MultipleShooting(Transcription):
     option_names = ("substeps",)
     n_inner = 0
 
-    def __init__(self, problem, mesh, substeps: int = 1, expand: bool = True):
+    def __init__(self, problem, mesh, substeps: int = 1, expand: bool = True, **engine):
         if int(substeps) != substeps or substeps < 1:
             raise ValueError(f"substeps must be a positive integer, got {substeps}")
         self.substeps = int(substeps)
         self.step = rk4_step(problem)
-        super().__init__(problem, mesh, expand=expand)
+        super().__init__(problem, mesh, expand=expand, **engine)
 
     def interval_kernel(self) -> ca.Function:
         pr = self.problem

@@ -20,19 +20,32 @@ Constraint vector: ``defect`` (nx, N), ``collocation`` (nx*n_inner, N),
 
 from __future__ import annotations
 
+import os
 import time
+import warnings
 from typing import Dict, Optional, Tuple
 
 import casadi as ca
 import numpy as np
 
+from .derivatives import StructuredDerivatives, local_derivatives
 from .guess import Guess, linear_guess
 from .layout import Layout
 from .mesh import Mesh
 from .solution import Solution, map_status
 from .verify import verify as verify_solution
 
-__all__ = ["Transcription"]
+__all__ = ["Transcription", "DERIVATIVES", "default_compile"]
+
+#: How IPOPT's derivatives are formed: from the interval's own derivatives ("structured",
+#: see :mod:`ocp.derivatives`) or by CasADi's AD of the whole NLP ("casadi").
+DERIVATIVES = ("structured", "casadi")
+
+
+def default_compile() -> bool:
+    """Compile kernels unless told otherwise? ``$OCP_COMPILE`` (1/yes/on), default off."""
+    return os.environ.get("OCP_COMPILE", "").strip().lower() in ("1", "true", "yes", "on")
+
 
 #: Defaults that keep IPOPT silent (overridden by ``verbose`` or user options).
 QUIET = {"print_level": 0, "sb": "yes"}
@@ -59,6 +72,17 @@ class Transcription:
     expand : bool
         Expand the interval kernel to SX before mapping (faster evaluation;
         set False for models with nodes that cannot be expanded).
+    derivatives : {"structured", "casadi"}
+        "structured" (default): IPOPT gets the NLP's gradient, Jacobian and Hessian
+        assembled from ONE interval's symbolic derivatives (:mod:`ocp.derivatives`);
+        "casadi": CasADi's AD of the whole NLP. Both are exact. "structured" falls back to
+        "casadi" (with a warning) when the kernel cannot be written in SX.
+    compile : bool, optional
+        Compile the interval kernel and its derivatives to C, cached on disk
+        (:mod:`ocp.codegen`); falls back to pure CasADi when no compiler works.
+        Default: ``$OCP_COMPILE``, else off. Needs ``derivatives="structured"``.
+    threads : int
+        Threads evaluating the mapped interval functions (structured derivatives only).
 
     Attributes
     ----------
@@ -70,6 +94,10 @@ class Transcription:
         ``{"x", "p", "f", "g"}`` symbolic NLP.
     build_seconds : float
         Time spent building the NLP (plus solver creation, added per solve).
+    derivatives : str
+        The derivatives in use ("casadi" after a fallback).
+    compiled : bool
+        True when the interval functions run as compiled C.
 
     Notes
     -----
@@ -82,13 +110,30 @@ class Transcription:
     option_names: Tuple[str, ...] = ()
     n_inner = 0
 
-    def __init__(self, problem, mesh, expand: bool = True):
+    def __init__(self, problem, mesh, expand: bool = True, derivatives: str = "structured",
+                 compile: Optional[bool] = None, threads: int = 1):
         start = time.perf_counter()
+        if derivatives not in DERIVATIVES:
+            raise ValueError(f"derivatives must be one of {DERIVATIVES}, got {derivatives!r}")
+        if int(threads) != threads or threads < 1:
+            raise ValueError(f"threads must be a positive integer, got {threads}")
         self.problem = problem
         self.mesh = Mesh.coerce(mesh)
         self.expand = bool(expand)
+        self.derivatives = derivatives
+        self.threads = int(threads)
         kernel = self.interval_kernel()
         self.kernel = kernel.expand() if self.expand else kernel
+        self.local = None
+        if derivatives == "structured":
+            try:
+                self.local = local_derivatives(self, default_compile() if compile is None else compile)
+            except RuntimeError as err:   # e.g. a kernel with nodes that have no SX form
+                warnings.warn(f"structured derivatives unavailable, using CasADi AD: {err}",
+                              stacklevel=2)
+                self.derivatives = "casadi"
+        self.compiled = bool(self.local is not None and self.local.compiled)
+        self._structured: Optional[StructuredDerivatives] = None
         self._build_layouts()
         self._build_nlp()
         self._build_bounds()
@@ -151,9 +196,13 @@ class Transcription:
         X, Z, U, T = self.w_layout.unpack(w)
         tf = T if pr.free_time else ca.MX(pr.tf)
         h = tf * ca.DM(self.mesh.array).T
-        defect, colloc, quad, path = self.kernel.map(n)(X[:, :n], X[:, 1:], U, h, p, Z)
+        kernel = self.kernel if self.local is None else self.local.kernel
+        defect, colloc, quad, path = kernel.map(n)(X[:, :n], X[:, 1:], U, h, p, Z)
         x0, xf = X[:, 0], X[:, n]
-        objective = pr.mayer(x0, xf, tf, p) + ca.sum2(quad)
+        objective = pr.mayer(x0, xf, tf, p)
+        if self.local is None or self.local.has_quad:
+            objective += ca.sum2(quad)
+        objective = ca.densify(objective)
         g = self.g_layout.pack(defect, colloc, path, pr.path(xf, U[:, n - 1], p),
                                pr.boundary(x0, xf, tf, p))
         self.nlp = {"x": w, "p": p, "f": objective, "g": g}
@@ -219,8 +268,13 @@ class Transcription:
         key = repr((sorted(ipopt.items()), bool(verbose)))
         if key not in self._solvers:
             start = time.perf_counter()
-            opts = {"ipopt": ipopt, "print_time": bool(verbose), "error_on_fail": False,
-                    "show_eval_warnings": bool(verbose)}
+            opts = {"ipopt": ipopt, "print_time": bool(verbose), "record_time": True,
+                    "error_on_fail": False, "show_eval_warnings": bool(verbose)}
+            if self.local is not None:
+                if self._structured is None:
+                    self._structured = StructuredDerivatives(self, self.local, self.threads)
+                exact = ipopt.get("hessian_approximation", "exact") == "exact"
+                opts.update(self._structured.options(exact))
             self._solvers[key] = ca.nlpsol(self.name.replace("-", "_") + "_nlp", "ipopt", self.nlp, opts)
             self.build_seconds += time.perf_counter() - start
         return self._solvers[key]

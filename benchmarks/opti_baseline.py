@@ -1,0 +1,129 @@
+"""The baseline: the same optimal control problem written the usual way, with CasADi Opti.
+
+A Python loop over the intervals builds one MX expression per RK4 stage (multiple
+shooting) or per collocation point, as CasADi's examples and most papers do. No mapping,
+no expansion, no code generation, default Opti/IPOPT settings plus the options passed in.
+
+It reads the problem data (dynamics, bounds, p, objective) from an :class:`ocp.OCP`, so both
+sides solve the same problem, and samples the initial guess from the same :class:`ocp.Guess`
+at the same points as the project (nodes, interval midpoints, collocation points).
+"""
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+
+from ocp.collocation import collocation_scheme
+from ocp.guess import linear_guess
+
+DETECT_SIMPLE_BOUNDS = True
+
+
+def _bound(opti, expr, lo, hi):
+    """lo <= expr <= hi row by row, skipping infinite sides (fixed when lo == hi)."""
+    for i in range(expr.shape[0]):
+        if lo[i] == hi[i]:
+            opti.subject_to(expr[i, :] == lo[i])
+        elif np.isfinite(lo[i]) and np.isfinite(hi[i]):
+            opti.subject_to(opti.bounded(lo[i], expr[i, :], hi[i]))
+        elif np.isfinite(lo[i]):
+            opti.subject_to(expr[i, :] >= lo[i])
+        elif np.isfinite(hi[i]):
+            opti.subject_to(expr[i, :] <= hi[i])
+
+
+def solve_opti(problem, method="multiple-shooting", intervals=50, guess=None, substeps=4,
+               degree=3, scheme="legendre", ipopt=None) -> dict:
+    """Build and solve `problem` with Opti; never raises for a failed solve.
+
+    Returns
+    -------
+    dict
+        ``objective``, ``iterations``, ``status``, ``success``, ``build_seconds`` (everything
+        but IPOPT's own wall time), ``solve_seconds`` (IPOPT ``t_wall_total``), ``wall_seconds``.
+    """
+    pr, N = problem, int(intervals)
+    start = time.perf_counter()
+    guess = linear_guess(pr) if guess is None else guess
+    f, L, path = pr.dynamics, pr.lagrange, pr.path
+    opti = ca.Opti()
+    X = opti.variable(pr.nx, N + 1)
+    U = opti.variable(pr.nu, N)
+    p = opti.parameter(pr.n_p)
+    opti.set_value(p, pr.p)
+    if pr.free_time:
+        T = opti.variable()
+        opti.subject_to(opti.bounded(pr.tf_bounds[0], T, pr.tf_bounds[1]))
+    else:
+        T = pr.tf
+    h = T / N
+    tf0 = float(np.clip(guess.tf, *pr.tf_bounds)) if pr.free_time else pr.tf
+    nodes = np.linspace(0.0, tf0, N + 1)
+    cost = 0
+    if method == "multiple-shooting":
+        dt = h / substeps
+        for k in range(N):
+            x, uk = X[:, k], U[:, k]
+            for _ in range(substeps):       # RK4 with the Lagrange integrand as an extra state
+                k1, q1 = f(x, uk, p), L(x, uk, p)
+                k2, q2 = f(x + dt / 2 * k1, uk, p), L(x + dt / 2 * k1, uk, p)
+                k3, q3 = f(x + dt / 2 * k2, uk, p), L(x + dt / 2 * k2, uk, p)
+                k4, q4 = f(x + dt * k3, uk, p), L(x + dt * k3, uk, p)
+                x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+                cost = cost + dt / 6 * (q1 + 2 * q2 + 2 * q3 + q4)
+            opti.subject_to(X[:, k + 1] == x)
+            if pr.ng:
+                opti.subject_to(opti.bounded(pr.g_lb, path(X[:, k], uk, p), pr.g_ub))
+    else:
+        tab = collocation_scheme(degree, scheme)
+        d = tab.degree
+        Zs = [opti.variable(pr.nx, d) for _ in range(N)]
+        t_inner = (nodes[:-1, None] + (tf0 / N) * tab.tau[None, :]).ravel()
+        z0 = guess.state(t_inner).reshape(N, d, pr.nx)
+        for k in range(N):
+            uk, Zk = U[:, k], Zs[k]
+            points = [X[:, k]] + [Zk[:, j] for j in range(d)]
+            for j in range(d):
+                slope = sum(tab.C[r, j] * points[r] for r in range(d + 1))
+                opti.subject_to(h * f(Zk[:, j], uk, p) - slope == 0)
+                cost = cost + h * tab.B[j] * L(Zk[:, j], uk, p)
+            opti.subject_to(sum(tab.D[r] * points[r] for r in range(d + 1)) == X[:, k + 1])
+            if pr.ng:
+                for j in [0] + [j + 1 for j in range(d) if tab.tau[j] < 1.0]:
+                    opti.subject_to(opti.bounded(pr.g_lb, path(points[j], uk, p), pr.g_ub))
+            opti.set_initial(Zk, np.clip(z0[k].T, pr.x_lb[:, None], pr.x_ub[:, None]))
+    if pr.ng:
+        opti.subject_to(opti.bounded(pr.g_lb, path(X[:, N], U[:, N - 1], p), pr.g_ub))
+    if pr.nr:
+        opti.subject_to(opti.bounded(pr.r_lb, pr.boundary(X[:, 0], X[:, N], T, p), pr.r_ub))
+    _bound(opti, X, pr.x_lb, pr.x_ub)
+    _bound(opti, U, pr.u_lb, pr.u_ub)
+    _bound(opti, X[:, 0], *pr.x0_bounds())
+    _bound(opti, X[:, N], *pr.xf_bounds())
+    opti.minimize(pr.mayer(X[:, 0], X[:, N], T, p) + cost)
+
+    x_guess = np.clip(guess.state(nodes).T, pr.x_lb[:, None], pr.x_ub[:, None])
+    u_guess = guess.control(nodes[:-1] + 0.5 * tf0 / N).T
+    opti.set_initial(X, x_guess)
+    opti.set_initial(U, np.clip(u_guess, pr.u_lb[:, None], pr.u_ub[:, None]))
+    if pr.free_time:
+        opti.set_initial(T, tf0)
+    opti.solver("ipopt", {"print_time": False, "record_time": True, "error_on_fail": False,
+                          "detect_simple_bounds": DETECT_SIMPLE_BOUNDS},
+                {"print_level": 0, "sb": "yes", **(ipopt or {})})
+    try:
+        sol = opti.solve_limited()
+        objective = float(sol.value(opti.f))
+        stats = opti.stats()
+    except RuntimeError as err:
+        reason = (str(err).strip().splitlines() or [""])[0]
+        objective, stats = float("nan"), {"return_status": f"exception: {type(err).__name__}: {reason}"}
+    wall = time.perf_counter() - start
+    solve = float(stats.get("t_wall_total", np.nan))
+    status = str(stats.get("return_status", ""))
+    return {"objective": objective, "iterations": int(stats.get("iter_count", 0)),
+            "status": status, "success": bool(stats.get("success", False)),
+            "build_seconds": wall - solve, "solve_seconds": solve, "wall_seconds": wall,
+            "eval_seconds": sum(float(v) for k, v in stats.items() if k.startswith("t_wall_nlp_"))}

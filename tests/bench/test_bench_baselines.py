@@ -1,0 +1,54 @@
+"""The baselines solve the same NLP as the project: same optimum from the same guess."""
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+import ocp
+from problems import load_problem
+from problems.build import build
+
+BENCH = Path(__file__).resolve().parents[2] / "benchmarks"
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(f"bench_{name}", BENCH / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+opti_baseline = _load("opti_baseline")
+rockit_baseline = _load("rockit_baseline")
+
+CASES = [("transfer-circle", "multiple-shooting"), ("transfer-circle", "collocation"),
+         ("hold-circle", "collocation")]
+
+
+def _project(built, method, n, guess):
+    sv = built.spec.solver
+    return ocp.solve(built.problem, method, n, guess=guess, substeps=sv["substeps"], degree=sv["degree"],
+                     ipopt={"max_iter": sv["max_iter"]}, verify=False, compile=False)
+
+
+@pytest.mark.parametrize("name, method", CASES)
+def test_opti_baseline_reaches_the_project_optimum(name, method):
+    built = build(load_problem(name))
+    guess = built.guess or ocp.linear_guess(built.problem)
+    mine = _project(built, method, 8, guess)
+    sv = built.spec.solver
+    base = opti_baseline.solve_opti(built.problem, method, 8, guess=guess, substeps=sv["substeps"],
+                                    degree=sv["degree"], ipopt={"max_iter": sv["max_iter"]})
+    assert mine.success and base["success"]
+    assert abs(base["objective"] - mine.objective) <= 1e-6 * max(1.0, abs(mine.objective))
+
+
+@pytest.mark.skipif(rockit_baseline.available() is not None, reason="rockit not installed")
+def test_rockit_baseline_reaches_the_project_optimum():
+    built = build(load_problem("transfer-circle"))
+    guess = ocp.linear_guess(built.problem)
+    mine = _project(built, "multiple-shooting", 8, guess)
+    base = rockit_baseline.solve_rockit(built.problem, "multiple-shooting", 8, guess=guess,
+                                        substeps=built.spec.solver["substeps"], ipopt={"max_iter": 3000})
+    assert base["success"]
+    assert abs(base["objective"] - mine.objective) <= 1e-6 * max(1.0, abs(mine.objective))

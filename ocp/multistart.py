@@ -57,7 +57,8 @@ def multistart(problem, starts: int = 4, seed: int = 0,
         raise ValueError(f"starts must be >= 1, got {starts}")
     rng = np.random.default_rng(seed)
     base = linear_guess(problem) if guess is None else guess
-    guesses = [base] + [build(problem, rng) for build in builders]
+    # builders beyond the number of starts are never called (a builder may simulate)
+    guesses = [base] + [build(problem, rng) for build in builders[:max(starts - 1, 0)]]
     while len(guesses) < starts:
         guesses.append(perturb(base, rng, scale, problem.tf_bounds))
     guesses = guesses[:starts]

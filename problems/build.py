@@ -123,16 +123,25 @@ def _transfer_time_guess(spec: ProblemSpec, target) -> float:
     return float(np.clip(guess, lo + 0.05 * (hi - lo), lo + 0.6 * (hi - lo)))
 
 
-def gait_guesses(built: Built, tf: float | None = None) -> list:
-    """Physics-based initial guesses: periodic gaits simulated forward from the start.
+def gait_builders(built: Built, tf: float | None = None) -> list:
+    """The gaits of :func:`gait_controls` as multistart builders ``(problem, rng) -> Guess``,
+    each simulated forward from the start only when multistart calls it."""
+    problem = built.problem
+    x0 = np.where(np.isfinite(problem.x0_lb), problem.x0_lb, 0.0)
+    tf = problem.tf_initial if tf is None else tf
+    return [lambda pr, rng, c=c: ocp.guess.simulate_guess(pr, c, tf=tf, x0=x0)
+            for c in gait_controls(built)]
+
+
+def gait_controls(built: Built) -> list:
+    """Physics-based guesses: periodic gaits u(t) = (s'(t), Omega(t)).
 
     Circle: the mass circling at +-sdot_max with the rotor at +-Omega_max or still (6 gaits).
     Slider: the mass oscillating over its full stroke, s = s_max sin(w t), with the rotor at
     +-Omega_max or still (3 gaits, two phases each).
     """
-    spec, problem = built.spec, built.problem
+    spec = built.spec
     sdot, Om = spec.bounds["sdot_max"], spec.bounds["Omega_max"]
-    tf = problem.tf_initial if tf is None else tf
     controls = []
     if math.isfinite(spec.curve.s_max):
         w = sdot / spec.curve.s_max
@@ -143,5 +152,4 @@ def gait_guesses(built: Built, tf: float | None = None) -> list:
         for direction in (1.0, -1.0):
             for rotor in (Om, -Om, 0.0):
                 controls.append(lambda t, d=direction, r=rotor: [d * sdot, r])
-    x0 = np.where(np.isfinite(problem.x0_lb), problem.x0_lb, 0.0)
-    return [ocp.guess.simulate_guess(problem, c, tf=tf, x0=x0) for c in controls]
+    return controls

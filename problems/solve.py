@@ -15,7 +15,7 @@ import ocp
 from ocp.guess import Guess
 from ocp.multistart import multistart
 
-from .build import Built, build, gait_guesses
+from .build import Built, build, gait_builders
 from .full_check import deviations
 from .spec import ProblemSpec
 
@@ -52,10 +52,8 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
     # "both": every start is solved by both transcriptions and the best is kept
     methods = BOTH if method == "both" else (method,)
     if starts > 1 or len(methods) > 1:
-        gaits = gait_guesses(built)
-        builders = [lambda problem, rng, g=g: g for g in gaits]
         sol = multistart(built.problem, starts, sv["seed"], methods, intervals, guess,
-                         builders=builders, refine=refine, **options)
+                         builders=gait_builders(built), refine=refine, **options)
     else:
         sol = ocp.solve(built.problem, method=method, intervals=intervals, guess=guess,
                         refine=refine, **options)

@@ -123,7 +123,10 @@ def simulate_guess(problem, control: Callable[[float], np.ndarray], tf: Optional
     f, p = problem.dynamics, problem.p
 
     def rhs(t, x):
-        return np.asarray(f(x, np.asarray(control(t), dtype=float).ravel(), p)).ravel()
+        dx = np.asarray(f(x, np.asarray(control(t), dtype=float).ravel(), p), dtype=float).ravel()
+        if not np.all(np.isfinite(dx)):   # DOP853 would shrink its step forever on NaN
+            raise ValueError(f"simulation of the control guess: non-finite dynamics at t = {t:.6g}")
+        return dx
 
     sim = solve_ivp(rhs, (0.0, tf), x0, method="DOP853", rtol=rtol, atol=atol, dense_output=True)
     if sim.status != 0:

@@ -33,3 +33,11 @@ def test_nan_in_evaluation_is_a_failed_solution_not_an_exception():
     assert sol.status == "failed" and not sol.success
     assert "Invalid" in sol.return_status or "exception" in sol.return_status
     assert np.all(np.isfinite(sol.x[0]))
+
+
+def test_a_guess_simulation_into_nan_stops_with_an_error():
+    x, u, p = ca.SX.sym("x"), ca.SX.sym("u"), ca.SX.sym("p", 0)
+    f = ca.Function("f", [x, u, p], [ca.log(x) + u])
+    problem = ocp.OCP(dynamics=f, tf=1.0, x0_lb=[-1.0], x0_ub=[-1.0])
+    with pytest.raises(ValueError, match="non-finite dynamics"):
+        ocp.simulate_guess(problem, lambda t: [0.0])

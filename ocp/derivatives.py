@@ -20,7 +20,7 @@ transcription's own expression graph. The local functions are SX (pure CasADi) o
 from __future__ import annotations
 
 import hashlib
-from typing import Dict, Optional
+from typing import Dict
 
 import casadi as ca
 import numpy as np
@@ -204,7 +204,7 @@ class StructuredDerivatives:
     """
 
     def __init__(self, transcription, local: LocalDerivatives, threads: int = 1):
-        tr, pr, n = transcription, transcription.problem, transcription.intervals
+        tr, n = transcription, transcription.intervals
         self.local = local
         wl, gl = tr.w_layout, tr.g_layout
         nw, ng = wl.size, gl.size

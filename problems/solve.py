@@ -7,7 +7,7 @@ momentum-form model), the multistart spread and the versions.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -30,7 +30,6 @@ class Outcome:
     record: dict
     trajectory: np.ndarray          # rows of TRAJECTORY_COLUMNS
     controls: np.ndarray            # rows of CONTROL_COLUMNS
-    extra: dict = field(default_factory=dict)
 
 
 def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None = None,
@@ -61,7 +60,7 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
 
 
 def outcome(built: Built, sol: ocp.Solution, **settings) -> Outcome:
-    spec, model = built.spec, built.model
+    spec = built.spec
     level_set = built.p[:3]
     goal = ({"target": [spec.target["x"], spec.target["y"]]} if spec.kind == "transfer"
             else {"point": list(map(float, spec.hold["point"]))})

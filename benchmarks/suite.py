@@ -335,7 +335,9 @@ def targets(result: dict) -> dict:
         ms = c["sides"]["project"]["ms_per_iter"]
         out["n100_ms_per_iter"] = {"value": ms, "target": TARGETS["n100_ms_per_iter"],
                                    "met": bool(ms <= TARGETS["n100_ms_per_iter"]),
-                                   "eval_ms_per_iter": c["sides"]["project"]["eval_ms_per_iter"]}
+                                   "eval_ms_per_iter": c["sides"]["project"]["eval_ms_per_iter"],
+                                   # IPOPT's own share (MUMPS etc.): the floor whatever evaluations cost
+                                   "ipopt_ms_per_iter": ms - c["sides"]["project"]["eval_ms_per_iter"]}
     if result.get("build_scaling"):
         e = result["build_scaling"]["exponent"]
         out["build_exponent"] = {"value": e, "target": TARGETS["build_exponent"],
@@ -510,7 +512,9 @@ def table(result: dict) -> str:
         lines += ["", "targets (quick run: small N, indicative only):" if result["quick"] else "targets:"]
         for key, v in t.items():
             lines.append(f"  {key:<18} {_fmt(v['value'], '.2f'):>8} (target {v['target']:g}): "
-                         f"{'met' if v['met'] else 'NOT met'}")
+                         f"{'met' if v['met'] else 'NOT met'}"
+                         + (f" ({v['eval_ms_per_iter']:.2f} evaluations + {v['ipopt_ms_per_iter']:.2f} IPOPT)"
+                            if "ipopt_ms_per_iter" in v else ""))
     one = result["project"].get("one_time", {})
     if one:
         lines.append(f"\none-time: {one['compiled_libraries']} kernel libraries compiled in "

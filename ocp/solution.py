@@ -86,8 +86,9 @@ class Solution:
     method : str
         Transcription name; `options` holds its settings, `mesh` the mesh.
     stats : dict
-        ``iterations``, ``t_build``, ``t_solve``, ``t_eval`` (seconds) and all
-        ``t_wall_*`` entries of ``solver.stats()``.
+        ``iterations``, ``t_build``, ``t_solve``, ``t_eval`` (seconds), all
+        ``t_wall_*`` entries of ``solver.stats()`` and ``inertia_corrections`` (iterations
+        in which IPOPT regularized the Hessian, each with an extra KKT factorization).
     costate_t, costate : ndarray, shapes (N,), (N, nx)
         Costate estimates at ``t[1:]`` from the continuity multipliers.
     costate_points_t, costate_points : ndarray

@@ -7,7 +7,7 @@ import pytest
 
 import ocp
 from ocp.bench_build import benchmark
-from ocp_cases import (METHODS, brachistochrone, double_integrator_dynamics,
+from ocp_cases import (METHODS, brachistochrone, double_integrator_dynamics, linear_quadratic,
                        min_time_double_integrator, stiff_tracking)
 
 
@@ -132,3 +132,25 @@ def test_time_limit_status():
     problem = brachistochrone()
     sol = ocp.solve(problem, intervals=20, guess=_brachistochrone_guess(problem), max_seconds=1e-6)
     assert sol.status == "time_limit" and not sol.success
+
+
+def _corrected_in_log(text: str) -> int:
+    """Iterations whose lg(rg) column (IPOPT's log, column 7) shows a Hessian regularization."""
+    rows = [line.split() for line in text.splitlines()]
+    return sum(1 for r in rows if len(r) >= 10 and r[0].rstrip("r").isdigit() and r[6] != "-")
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_inertia_corrections_counted_as_ipopt_logs_them(method, capfd):
+    """A convex LQ problem needs none; a non-convex one needs some, as many as IPOPT prints."""
+    from ocp.bench_build import benchmark_problem
+
+    lq = ocp.solve(linear_quadratic(), method=method, intervals=20)
+    assert lq.success and lq.stats["inertia_corrections"] == 0
+    capfd.readouterr()
+    sol = ocp.solve(benchmark_problem(), method=method, intervals=20, verbose=True,
+                    ipopt={"print_level": 5})
+    logged = _corrected_in_log(capfd.readouterr().out)
+    assert sol.success
+    assert 0 < sol.stats["inertia_corrections"] <= sol.stats["iterations"]
+    assert sol.stats["inertia_corrections"] == logged

@@ -74,19 +74,22 @@ def add_parsers(sub) -> dict:
 
 
 def _spec(args):
-    from .main import load_spec
+    """The problem with --set/--gamma applied; the solver flags checked by its schema."""
+    from .main import check_flags, load_spec
 
-    return load_spec(args)
+    spec = load_spec(args)
+    check_flags(spec, args)
+    return spec
 
 
 def _check(args):
+    """The flags of these commands that no problem file has."""
     from .main import InputError
 
-    for key, lo, hi in (("intervals", 2, 5000), ("max_iter", 1, 10**6), ("grid", 1, 50)):
-        v = getattr(args, key, None)
-        if v is not None and not lo <= v <= hi:
-            raise InputError(f"--{key.replace('_', '-')}: must be in [{lo}, {hi}], got {v}")
-    for key in ("max_seconds", "span", "horizon_max"):
+    grid = getattr(args, "grid", None)
+    if grid is not None and not 1 <= grid <= 50:
+        raise InputError(f"--grid: must be in [1, 50], got {grid}")
+    for key in ("span", "horizon_max"):
         v = getattr(args, key, None)
         if v is not None and not (math.isfinite(v) and v > 0):
             raise InputError(f"--{key.replace('_', '-')}: must be > 0, got {v}")

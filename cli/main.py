@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -106,14 +107,27 @@ def load_spec(args):
     return spec.with_overrides(overrides) if overrides else spec
 
 
-def _check_settings(args):
-    for key, lo, hi in (("intervals", 2, 5000), ("degree", 1, 9), ("starts", 1, 1000),
-                        ("max_iter", 1, 10**6)):
-        value = getattr(args, key, None)
-        if value is not None and not lo <= value <= hi:
-            raise InputError(f"--{key.replace('_', '-')}: must be in [{lo}, {hi}], got {value}")
-    if getattr(args, "max_seconds", None) is not None and not args.max_seconds > 0:
-        raise InputError(f"--max-seconds: must be > 0, got {args.max_seconds}")
+#: Solver flags and the problem-file keys whose schema (problems/spec.py) validates them.
+FLAG_KEYS = {"intervals": "solver.intervals", "degree": "solver.degree",
+             "starts": "solver.starts", "max_iter": "solver.max_iter"}
+
+
+def check_flags(spec, args) -> None:
+    """Validate the solver flags with the problem schema (one set of ranges), naming the flag."""
+    from problems import ProblemError
+
+    given = {key: getattr(args, attr) for attr, key in FLAG_KEYS.items()
+             if getattr(args, attr, None) is not None}
+    try:
+        spec.with_overrides(given)
+    except ProblemError as exc:
+        flags = {key: attr for attr, key in FLAG_KEYS.items()}
+        if exc.key not in flags:
+            raise
+        raise InputError(f"--{flags[exc.key].replace('_', '-')}: {exc.reason}") from None
+    seconds = getattr(args, "max_seconds", None)
+    if seconds is not None and not (math.isfinite(seconds) and seconds > 0):
+        raise InputError(f"--max-seconds: must be > 0, got {seconds}")
 
 
 def _solve_kwargs(args) -> dict:
@@ -136,8 +150,8 @@ def cmd_solve(args) -> int:
 
     from .store import write_outcome
 
-    _check_settings(args)
     spec = load_spec(args)
+    check_flags(spec, args)
     out = args.out or Path("results") / spec.name
     result = solve(spec, **_solve_kwargs(args))
     write_outcome(out, result)
@@ -155,7 +169,6 @@ def cmd_solve(args) -> int:
 def cmd_sweep(args) -> int:
     from .sweep import parse_axis, parse_range, run_sweep
 
-    _check_settings(args)
     if args.jobs < 1 or args.chains < 1:
         raise InputError("--jobs and --chains: must be >= 1")
     axes = [("parameters.Gamma", parse_range(args.gamma))] if args.gamma else []
@@ -165,6 +178,7 @@ def cmd_sweep(args) -> int:
     if len({k for k, _ in axes}) != len(axes):
         raise InputError("a key is swept twice")
     spec = load_spec(args)
+    check_flags(spec, args)
     for key, values in axes:      # every point is validated before anything is solved
         for value in values:
             spec.with_overrides({key: value})

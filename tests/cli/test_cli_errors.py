@@ -113,3 +113,23 @@ def test_solve_verify_plot_round_trip(tmp_path):
     lines[3] = ",".join([t0, t1, str(float(sdot) + 0.5), omega])
     (out / "controls.csv").write_text("\n".join(lines) + "\n")
     assert ocp("verify", out).returncode == 1
+
+
+@pytest.mark.parametrize("command, flag, value", [
+    ("solve", "--intervals", 5001), ("solve", "--degree", 10), ("solve", "--starts", 0),
+    ("solve", "--max-iter", 200000), ("sweep", "--intervals", 1), ("compare", "--max-iter", 0),
+])
+def test_solver_flags_are_checked_by_the_problem_schema(tmp_path, capsys, command, flag, value):
+    """A flag is refused with the reason the same value gets as a problem-file key."""
+    from cli.main import main
+    from problems import ProblemError, load_problem
+
+    name = "fig3" if command == "compare" else "transfer-circle"
+    extra = ["--gamma", "0:1:2"] if command == "sweep" else []
+    out = tmp_path / "out"
+    assert main([command, name, flag, str(value), *extra, "--out", str(out)]) == 2
+    key = "solver." + flag[2:].replace("-", "_")
+    with pytest.raises(ProblemError) as err:
+        load_problem(name).with_overrides({key: value})
+    assert capsys.readouterr().err.strip().endswith(f"{flag}: {err.value.reason}")
+    assert not out.exists()

@@ -15,6 +15,8 @@ from typing import Callable, Optional
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from .numeric import numeric
+
 __all__ = ["Guess", "linear_guess", "simulate_guess", "from_solution", "perturb"]
 
 
@@ -120,10 +122,10 @@ def simulate_guess(problem, control: Callable[[float], np.ndarray], tf: Optional
     """
     tf = float(problem.tf_initial if tf is None else tf)
     x0 = _boundary_states(problem)[0] if x0 is None else np.asarray(x0, dtype=float).ravel()
-    f, p = problem.dynamics, problem.p
+    f, p = numeric(problem.dynamics), problem.p
 
     def rhs(t, x):
-        dx = np.asarray(f(x, np.asarray(control(t), dtype=float).ravel(), p), dtype=float).ravel()
+        dx = f(x, control(t), p)
         if not np.all(np.isfinite(dx)):   # DOP853 would shrink its step forever on NaN
             raise ValueError(f"simulation of the control guess: non-finite dynamics at t = {t:.6g}")
         return dx

@@ -7,21 +7,27 @@ from typing import Any, Dict
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from .numeric import numeric
+
 __all__ = ["verify", "simulate_interval"]
 
 RTOL, ATOL = 1e-10, 1e-12
 
 
-def simulate_interval(problem, x_start, u, t0, t1, rtol=RTOL, atol=ATOL) -> np.ndarray:
-    """State at `t1` from `x_start` at `t0` under the constant control `u` (DOP853)."""
-    f, p = problem.dynamics, problem.p
+class NotFinite(Exception):
+    pass
+
+
+def simulate_interval(problem, x_start, u, t0, t1, rtol=RTOL, atol=ATOL, dynamics=None) -> np.ndarray:
+    """State at `t1` from `x_start` at `t0` under the constant control `u` (DOP853).
+
+    `dynamics`: ``numeric(problem.dynamics)`` when the caller has one already.
+    """
+    f, p = dynamics or numeric(problem.dynamics), problem.p
     u = np.asarray(u, dtype=float)
 
-    class NotFinite(Exception):
-        pass
-
     def rhs(_t, x):
-        dx = np.asarray(f(x, u, p), dtype=float).ravel()
+        dx = f(x, u, p)
         if not np.all(np.isfinite(dx)):   # DOP853 would shrink its step forever on NaN
             raise NotFinite
         return dx
@@ -78,11 +84,12 @@ def verify(problem, solution, rtol: float = RTOL, atol: float = ATOL) -> Dict[st
     x_sim = x[0].astype(float)
     global_defect = 0.0
     finite = np.all(np.isfinite(x)) and np.all(np.isfinite(u)) and np.all(np.isfinite(t))
+    f = numeric(problem.dynamics)
     for k in range(n if finite else 0):
-        end = simulate_interval(problem, x[k], u[k], t[k], t[k + 1], rtol, atol)
+        end = simulate_interval(problem, x[k], u[k], t[k], t[k + 1], rtol, atol, f)
         local[k] = np.max(np.abs(end - x[k + 1]))
         if np.all(np.isfinite(x_sim)):
-            x_sim = simulate_interval(problem, x_sim, u[k], t[k], t[k + 1], rtol, atol)
+            x_sim = simulate_interval(problem, x_sim, u[k], t[k], t[k + 1], rtol, atol, f)
         global_defect = max(global_defect, float(np.max(np.abs(x_sim - x[k + 1]))))
     if not finite:
         x_sim = np.full(problem.nx, np.nan)

@@ -164,3 +164,26 @@ def test_unexpanded_kernel_gives_the_same_solution(method):
     expanded = ocp.solve(problem, method=method, intervals=10, verify=False)
     plain = ocp.solve(problem, method=method, intervals=10, expand=False, verify=False)
     assert plain.success and abs(plain.tf - expanded.tf) < 1e-7
+
+
+def test_numeric_call_equals_the_ordinary_call():
+    """ocp.numeric (Function.buffer) gives the ordinary call's values, fresh on every call."""
+    from ocp.numeric import numeric
+
+    x, u, A = ca.SX.sym("x", 3), ca.SX.sym("u", 2), ca.SX.sym("A", 2, 3)
+    f = ca.Function("f", [x, u, A], [ca.vertcat(ca.sin(x[0]) * u[1], ca.mtimes(A, x) + u, x[2] ** 3)])
+    g = numeric(f)
+    rng = np.random.default_rng(3)
+    first = None
+    for _ in range(5):
+        args = rng.normal(size=3), rng.normal(size=2), rng.normal(size=(2, 3))
+        value = g(*args)
+        np.testing.assert_allclose(value, np.array(f(*args)).ravel(), rtol=0, atol=1e-15)
+        first = value if first is None else first
+    assert not np.allclose(first, value)          # a copy, not the buffer itself
+    # a structurally sparse output cannot live in a dense buffer: the ordinary call is used
+    sparse = ca.Function("s", [x], [ca.vertcat(x[0], ca.SX(1, 1), x[1] * x[2])])
+    assert not sparse.sparsity_out(0).is_dense()
+    np.testing.assert_allclose(numeric(sparse)([1.0, 2.0, 3.0]), [1.0, 0.0, 6.0])
+    with pytest.raises(TypeError):
+        g(np.zeros(3))

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 from pathlib import Path
 
@@ -236,8 +237,28 @@ COMMANDS = {"list": cmd_list, "solve": cmd_solve, "sweep": cmd_sweep, "verify": 
             "plot": cmd_plot, "bench": cmd_bench}
 
 
+def _attach_negative_values(argv: list[str]) -> list[str]:
+    """``--gamma -1:1:21`` -> ``--gamma=-1:1:21``.
+
+    argparse reads a value that starts with "-" as the next option unless it looks like a plain
+    negative number, so a sweep range from a negative Gamma would be refused.
+    """
+    out, i = [], 0
+    while i < len(argv):
+        item = argv[i]
+        if (item.startswith("--") and "=" not in item and i + 1 < len(argv)
+                and re.match(r"-\.?\d", argv[i + 1])):
+            out.append(f"{item}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(item)
+            i += 1
+    return out
+
+
 def main(argv=None) -> int:
-    args = _parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = _parser().parse_args(_attach_negative_values(argv))
     from problems import ProblemError
 
     try:

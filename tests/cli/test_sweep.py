@@ -41,3 +41,18 @@ def test_continuation_needs_fewer_iterations_than_cold_starts(sweep):
     assert sum(r["iterations"] for r in warm) < sum(r["iterations"] for r in cold)
     # and a cold start from the straight-line guess does not even converge at Gamma = 0
     assert all(r["success"] for r in warm)
+
+
+def test_a_range_from_a_negative_gamma_is_taken_on_the_command_line(tmp_path):
+    """``--gamma -0.2:0:2`` is a value, not an option (argparse would refuse it as given)."""
+    from cli.main import _attach_negative_values, main
+
+    assert _attach_negative_values(["sweep", "x", "--gamma", "-1:1:21", "--grid", "K=-.5:0:2"]) == \
+        ["sweep", "x", "--gamma=-1:1:21", "--grid", "K=-.5:0:2"]
+    assert _attach_negative_values(["--gamma", "-.5:0:2"]) == ["--gamma=-.5:0:2"]
+    assert _attach_negative_values(["--gamma=-1:1:3", "--out", "-"]) == ["--gamma=-1:1:3", "--out", "-"]
+    out = tmp_path / "neg"
+    assert main(["sweep", "transfer-circle", "--gamma", "-0.2:0:2", "--intervals", "10",
+                 "--starts", "1", "--out", str(out)]) == 0
+    with open(out / "sweep.csv") as fh:
+        assert [float(r["gamma"]) for r in csv.DictReader(fh)] == [-0.2, 0.0]

@@ -90,6 +90,10 @@ def _problem_args(p: argparse.ArgumentParser, gamma: bool = True):
     p.add_argument("--max-seconds", type=float, help="wall-time limit of each IPOPT run")
     p.add_argument("--max-iter", type=int, help="IPOPT iteration limit")
     p.add_argument("--verbose", action="store_true", help="let IPOPT print")
+    p.add_argument("--compile", action=argparse.BooleanOptionalAction, default=None,
+                   help="compile the interval kernels to C, cached on disk (a one-time cost of "
+                   "up to ~20 s per model and discretization, then 3-10x faster solves; default: "
+                   "$OCP_COMPILE, else off)")
 
 
 def load_spec(args):
@@ -134,7 +138,7 @@ def check_flags(spec, args) -> None:
 def _solve_kwargs(args) -> dict:
     return dict(method=args.method, intervals=args.intervals, degree=args.degree,
                 starts=args.starts, refine=args.refine, max_seconds=args.max_seconds,
-                max_iter=args.max_iter, verbose=args.verbose)
+                max_iter=args.max_iter, verbose=args.verbose, compile=args.compile)
 
 
 def cmd_list(args) -> int:

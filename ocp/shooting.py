@@ -5,6 +5,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from .numeric import numeric
 from .transcription import Transcription
 
 __all__ = ["MultipleShooting", "rk4_step"]
@@ -83,7 +84,7 @@ class MultipleShooting(Transcription):
 
     def dense_state(self, values, t):
         X, U, p, M = values["X"], values["U"], self.problem.p, self.substeps
-        step = self.step
+        step = numeric(self.step)          # x_next only, evaluated in place
 
         def state(times):
             k = np.clip(np.searchsorted(t, times, side="right") - 1, 0, len(t) - 2)
@@ -92,13 +93,13 @@ class MultipleShooting(Transcription):
                 dt = (t[ki + 1] - t[ki]) / M
                 elapsed = ti - t[ki]
                 full = int(min(M, np.floor(elapsed / dt))) if dt > 0 else 0
-                xi = ca.DM(X[:, ki])
+                xi = X[:, ki]
                 for _ in range(full):
-                    xi = step(xi, U[:, ki], p, dt)[0]
+                    xi = step(xi, U[:, ki], p, dt)
                 rest = elapsed - full * dt
                 if rest > 0:
-                    xi = step(xi, U[:, ki], p, rest)[0]
-                out[i] = np.array(xi).ravel()
+                    xi = step(xi, U[:, ki], p, rest)
+                out[i] = xi
             return out
 
         return state

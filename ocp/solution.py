@@ -87,7 +87,7 @@ class Solution:
         Transcription name; `options` holds its settings, `mesh` the mesh.
     stats : dict
         ``iterations``, ``t_build``, ``t_solve``, ``t_eval`` (seconds), all
-        ``t_wall_*`` entries of ``solver.stats()`` and ``inertia_corrections`` (iterations
+        ``t_wall_*`` entries of ``solver.stats()``, ``compiled`` (kernels ran as C) and ``inertia_corrections`` (iterations
         in which IPOPT regularized the Hessian, each with an extra KKT factorization).
     costate_t, costate : ndarray, shapes (N,), (N, nx)
         Costate estimates at ``t[1:]`` from the continuity multipliers.

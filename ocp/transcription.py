@@ -352,6 +352,7 @@ class Transcription:
             "t_solve": t_wall.get("t_wall_total", seconds),
             "t_eval": sum(v for k, v in t_wall.items() if k.startswith("t_wall_nlp_")),
             "t_wall": t_wall,
+            "compiled": self.compiled,
             # iterations where IPOPT had to regularize the Hessian (inertia correction): each
             # costs at least one extra factorization of the KKT matrix
             "inertia_corrections": int(np.count_nonzero(

@@ -12,6 +12,7 @@ import numpy as np
 from models import full
 from models.parameters import Parameters
 from models.simulate import integrate_piecewise
+from ocp.numeric import numeric
 
 
 def simulate_controls(params: Parameters, curve, level_set, z0, t_grid, U, samples: int = 4):
@@ -21,8 +22,8 @@ def simulate_controls(params: Parameters, curve, level_set, z0, t_grid, U, sampl
     """
     x, y, alpha, s = map(float, z0)
     P0 = full.momenta_on_level_set(params, x, y, alpha, level_set)
-    f = full.on_curve(params, curve)
-    return integrate_piecewise(lambda q, u: f(q, u), [*P0, x, y, alpha, s], t_grid, U, samples)
+    f = numeric(full.on_curve(params, curve))       # in-place calls: ~100x cheaper per RHS
+    return integrate_piecewise(f, [*P0, x, y, alpha, s], t_grid, U, samples)
 
 
 def deviations(params: Parameters, curve, level_set, t_grid, Z, U, goal: dict) -> dict:

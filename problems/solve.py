@@ -35,8 +35,12 @@ class Outcome:
 def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None = None,
           degree: int | None = None, starts: int | None = None, refine: bool | None = None,
           guess: Guess | None = None, max_seconds: float | None = None, max_iter: int | None = None,
-          verbose: bool = False) -> Outcome:
-    """Solve a validated problem; never raises for a failed solve (see ``Outcome.record``)."""
+          verbose: bool = False, compile: bool | None = None) -> Outcome:
+    """Solve a validated problem; never raises for a failed solve (see ``Outcome.record``).
+
+    `compile`: kernels compiled to C and cached on disk (default ``$OCP_COMPILE``, see
+    :func:`ocp.transcription.default_compile`).
+    """
     sv = spec.solver
     method = method or sv["method"]
     intervals = intervals or sv["intervals"]
@@ -47,7 +51,7 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
     guess = built.guess if guess is None else guess
     ipopt = {"max_iter": max_iter or sv["max_iter"]}
     options = dict(degree=degree, scheme=sv["scheme"], substeps=sv["substeps"], ipopt=ipopt,
-                   verbose=verbose, max_seconds=max_seconds)
+                   verbose=verbose, max_seconds=max_seconds, compile=compile)
     # "both": every start is solved by both transcriptions and the best is kept
     methods = BOTH if method == "both" else (method,)
     if starts > 1 or len(methods) > 1:
@@ -90,7 +94,7 @@ def outcome(built: Built, sol: ocp.Solution, **settings) -> Outcome:
         "objective": sol.objective,
         "final_time": sol.tf,
         "iterations": sol.stats.get("iterations"),
-        "timings": {k: sol.stats.get(k) for k in ("t_build", "t_solve", "t_eval")},
+        "timings": {k: sol.stats.get(k) for k in ("t_build", "t_solve", "t_eval", "compiled")},
         "verification": {**sol.verification, **full},
         "hamiltonian_spread": sol.hamiltonian_spread,
         "multistart": sol.multistart,

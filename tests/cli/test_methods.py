@@ -1,4 +1,4 @@
-"""`--method both`: every start is solved by both transcriptions and the best one is kept."""
+"""Transcription choices from the command line: `--method both` and `--compile`."""
 import problems
 from problems.solve import solve
 
@@ -11,3 +11,23 @@ def test_both_transcriptions_run_and_the_best_is_reported():
     good = [o for o, s in zip(ms["objectives"], ms["statuses"]) if s in ("solved", "acceptable")]
     assert result.record["objective"] == min(good)
     assert result.record["method"] == ms["methods"][ms["best"]]
+
+
+def test_compile_flag_compiles_and_gives_the_same_optimum(tmp_path, monkeypatch, capsys):
+    """``--compile`` runs the kernels as C (recorded in solution.json) at the same optimum."""
+    import json
+
+    from cli.main import main
+
+    monkeypatch.setenv("OCP_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("OCP_COMPILE", raising=False)
+    records = {}
+    for flag in ("--no-compile", "--compile"):
+        out = tmp_path / flag.strip("-")
+        assert main(["solve", "hold-circle", "--intervals", "10", flag, "--out", str(out)]) == 0
+        records[flag] = json.loads((out / "solution.json").read_text())
+    assert records["--no-compile"]["timings"]["compiled"] is False
+    assert records["--compile"]["timings"]["compiled"] is True
+    assert any((tmp_path / "cache").rglob("*.so"))
+    a, b = (records[f]["objective"] for f in ("--no-compile", "--compile"))
+    assert abs(a - b) <= 1e-8 * max(1.0, abs(a))

@@ -34,6 +34,8 @@ def plot_compare(folder: Path, record: dict, analytic: np.ndarray, optimal: np.n
     m = record["methods"]
     labels = ("ψ", "φ", "ρ", "Ω")
     a_cols, o_cols = (1, 2, 3, 4), (1, 2, 3, 4)
+    if matched is not None and m.get("analytic_matched", {}).get("holding_time") == 0:
+        matched = None      # out of the bounds at its very start: nothing to draw, said in the title
     for ax, label, ka, ko in zip(axes, labels, a_cols, o_cols):
         ax.plot(analytic[:, 0], analytic[:, ka], color="tab:blue", lw=1.4,
                 label=f"analytic: {m['analytic']['member']}")
@@ -58,7 +60,9 @@ def plot_compare(folder: Path, record: dict, analytic: np.ndarray, optimal: np.n
     g = record["geometry"]
     fig.suptitle(f"{record['name']}: r/σ = {g['r_over_sigma']:.3g} ({g['region']}); effort analytic "
                  f"{m['analytic']['effort']:.4g}, optimal {m['optimal']['effort']:.4g}; drift "
-                 f"{m['analytic']['full_model_drift']:.1e} / {m['optimal']['full_model_drift']:.1e}",
+                 f"{m['analytic']['full_model_drift']:.1e} / {m['optimal']['full_model_drift']:.1e}"
+                 + ("\nthe analytic member through the optimizer's start is out of the bounds at t = 0"
+                    if m.get("analytic_matched", {}).get("holding_time") == 0 else ""),
                  fontsize=9)
     fig.tight_layout()
     save(fig, folder, "compare", formats)

@@ -15,6 +15,8 @@ from .reduced import ReducedModel
 def integrate(f, y0, t_eval, rtol: float = 1e-11, atol: float = 1e-12):
     """Integrate y' = f(t, y) (f may return a CasADi DM) and sample it at t_eval."""
     t_eval = np.asarray(t_eval, dtype=float)
+    if t_eval[-1] == t_eval[0]:            # an empty span: solve_ivp would return no states
+        return t_eval, np.tile(np.asarray(y0, dtype=float), (t_eval.size, 1))
 
     def rhs(t, y):
         dy = np.asarray(f(t, y), dtype=float).ravel()

@@ -13,7 +13,8 @@ tiny). Measured at r/sigma = 2 with |Omega|, |s'| <= 3 (T_A = 4.056): 4.82 at to
 So these tests check: the optimizer's holding time outside is finite and well below the cap;
 its solution re-simulated in the full model stays within 2 tol; it exceeds T_A only by a margin
 that shrinks with the tolerance; a tight Omega bound shortens it; and on the named problem
-hold-outside (r/sigma = 1.1, T_A = 78.06, cap 120) it is finite, below the cap and at most T_A.
+hold-outside (r/sigma = 1.1, T_A = 78.06, cap 120) it is finite, below the cap and within 2 % of
+T_A (79.10 at N = 240: the box's gain; 74.52 at N = 60 was the coarse mesh's loss).
 """
 import math
 
@@ -80,10 +81,10 @@ def test_a_tight_omega_bound_shortens_the_optimal_holding(loose):
     assert tight["verification"]["full_model_max_drift_from_point"] <= 2e-4
 
 
-def test_named_hold_outside_is_finite_below_the_cap_and_at_most_the_family_bound():
+def test_named_hold_outside_is_finite_below_the_cap_and_within_2_percent_of_the_family_bound():
     rec = solve(SPEC).record
     T, T_A = rec["final_time"], _T_A(point=SPEC.hold["point"])
     assert rec["success"]
     assert T < SPEC.hold["horizon_max"] * 0.9
-    assert 0.85 * T_A <= T <= 1.02 * T_A                 # the long arc of the family (74.5 at N = 60)
+    assert 0.99 * T_A <= T <= 1.02 * T_A                 # the long arc of the family (79.10 at N = 240)
     assert rec["verification"]["full_model_max_drift_from_point"] <= 2 * SPEC.hold["tolerance"]

@@ -44,3 +44,14 @@ def test_momenta_on_level_set_reproduce_the_level_set():
     level_set = (0.2, -0.4, 0.35)
     P = full.momenta_on_level_set(p, 0.3, -1.1, 2.0, level_set)
     assert full.first_integrals(p, [*P, 0.3, -1.1, 2.0]) == pytest.approx(level_set, abs=1e-14)
+
+
+def test_simulating_over_an_empty_span_returns_the_start():
+    """t0 = tf (e.g. an analytic member that leaves the bounds at once) gives the start state."""
+    from models.simulate import integrate
+
+    t, y = integrate(lambda t, y: -y, [1.0, 2.0], np.zeros(5))
+    assert t.shape == (5,) and y.shape == (5, 2)
+    np.testing.assert_array_equal(y, np.tile([1.0, 2.0], (5, 1)))
+    t, y = integrate(lambda t, y: -y, [1.0, 2.0], [0.0, 1.0])
+    assert y[-1] == pytest.approx(np.exp(-1.0) * np.array([1.0, 2.0]), rel=1e-9)

@@ -8,11 +8,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import re
 import sys
 from pathlib import Path
 
-EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 EXTRA_COMMANDS = {}   # filled by the modules that add their own sub-commands
 
 
@@ -273,11 +274,20 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print(f"ocp {args.command}: interrupted; finished results are kept", file=sys.stderr)
         return 130
+    except BrokenPipeError:           # e.g. `ocp solve ... | head -1`
+        sys.stdout = open(os.devnull, "w")
+        return EXIT_OK
     except (OSError, json.JSONDecodeError, KeyError, ValueError) as exc:
         if args.debug:
             raise
         print(f"ocp {args.command}: error: {type(exc).__name__}: {exc}", file=sys.stderr)
         return EXIT_INPUT
+    except Exception as exc:          # a bug: one line here, the traceback with --debug
+        if args.debug:
+            raise
+        print(f"ocp {args.command}: internal error: {type(exc).__name__}: {exc} "
+              f"(run with --debug for the traceback)", file=sys.stderr)
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

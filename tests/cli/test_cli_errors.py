@@ -133,3 +133,18 @@ def test_solver_flags_are_checked_by_the_problem_schema(tmp_path, capsys, comman
         load_problem(name).with_overrides({key: value})
     assert capsys.readouterr().err.strip().endswith(f"{flag}: {err.value.reason}")
     assert not out.exists()
+
+
+def test_an_internal_error_is_one_line_and_exit_3_with_the_traceback_under_debug(monkeypatch, capsys):
+    import cli.main as cli_main
+
+    def broken(args):
+        raise AttributeError("'list' object has no attribute 'T'")
+
+    monkeypatch.setitem(cli_main.COMMANDS, "list", broken)
+    assert cli_main.main(["list"]) == 3
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["ocp list: internal error: AttributeError: 'list' object has no attribute 'T' "
+                   "(run with --debug for the traceback)"]
+    with pytest.raises(AttributeError):
+        cli_main.main(["--debug", "list"])

@@ -27,6 +27,9 @@ def _common(p, problem: bool = True):
         p.add_argument("--intervals", type=int, help="number of intervals N of each solve")
         p.add_argument("--max-iter", type=int, help="IPOPT iteration limit")
         p.add_argument("--max-seconds", type=float, help="wall-time limit of each IPOPT run")
+        from .main import add_compile_flag
+
+        add_compile_flag(p)
 
 
 def add_parsers(sub) -> dict:
@@ -96,7 +99,8 @@ def _check(args):
 
 
 def _solve_kwargs(args) -> dict:
-    kw = {"intervals": args.intervals, "max_iter": args.max_iter, "max_seconds": args.max_seconds}
+    kw = {"intervals": args.intervals, "max_iter": args.max_iter, "max_seconds": args.max_seconds,
+          "compile": args.compile}
     return {k: v for k, v in kw.items() if v is not None}
 
 

@@ -91,6 +91,10 @@ def _problem_args(p: argparse.ArgumentParser, gamma: bool = True):
     p.add_argument("--max-seconds", type=float, help="wall-time limit of each IPOPT run")
     p.add_argument("--max-iter", type=int, help="IPOPT iteration limit")
     p.add_argument("--verbose", action="store_true", help="let IPOPT print")
+    add_compile_flag(p)
+
+
+def add_compile_flag(p: argparse.ArgumentParser):
     p.add_argument("--compile", action=argparse.BooleanOptionalAction, default=None,
                    help="compile the interval kernels to C, cached on disk (a one-time cost of "
                    "up to ~20 s per model and discretization, then 3-10x faster solves; default: "

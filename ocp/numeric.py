@@ -7,38 +7,43 @@ An ODE right-hand side called by SciPy costs about 110 µs per call the ordinary
 
 from __future__ import annotations
 
-from typing import Callable
-
 import casadi as ca
 import numpy as np
 
-__all__ = ["numeric"]
+__all__ = ["numeric", "NumericCall"]
 
 
-def numeric(f: ca.Function) -> Callable[..., np.ndarray]:
-    """``g(*args) -> ndarray``: the first output of `f`, flattened, for dense float arguments.
+class NumericCall:
+    """``call(*args) -> ndarray``: the first output of `f`, flattened, for dense float arguments.
 
-    Falls back to the ordinary call when an input or the first output is not dense (the
-    buffer holds nonzeros only) or the CasADi build has no ``Function.buffer``.
+    Uses the ordinary call when an input or the first output is not dense (the buffer holds
+    nonzeros only) or the CasADi build has no ``Function.buffer``. Not re-entrant: one
+    instance per thread.
     """
-    dense = all(f.sparsity_in(i).is_dense() for i in range(f.n_in())) and f.sparsity_out(0).is_dense()
-    if not (dense and hasattr(f, "buffer")):
-        return lambda *args: np.asarray(f(*args), dtype=float).ravel()
-    buffer, evaluate = f.buffer()
-    inputs = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
-    output = np.zeros(f.nnz_out(0))
-    for i, array in enumerate(inputs):
-        buffer.set_arg(i, memoryview(array))
-    buffer.set_res(0, memoryview(output))
 
-    def call(*args) -> np.ndarray:
-        if len(args) != len(inputs):
-            raise TypeError(f"{f.name()} takes {len(inputs)} arguments, got {len(args)}")
-        for array, value in zip(inputs, args):
-            array[:] = np.ravel(value, order="F")   # CasADi stores column-major
-        evaluate()
-        return output.copy()
+    def __init__(self, f: ca.Function):
+        self.f = f
+        dense = all(f.sparsity_in(i).is_dense() for i in range(f.n_in())) and f.sparsity_out(0).is_dense()
+        self.buffered = bool(dense and hasattr(f, "buffer"))
+        if self.buffered:
+            self._buffer, self._evaluate = f.buffer()
+            self._inputs = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
+            self._output = np.zeros(f.nnz_out(0))
+            for i, array in enumerate(self._inputs):     # the buffer refers to these arrays
+                self._buffer.set_arg(i, memoryview(array))
+            self._buffer.set_res(0, memoryview(self._output))
 
-    call.buffer = buffer                    # the buffer refers to these arrays: keep both alive
-    call.arrays = (inputs, output)
-    return call
+    def __call__(self, *args) -> np.ndarray:
+        if not self.buffered:
+            return np.asarray(self.f(*args), dtype=float).ravel()
+        if len(args) != len(self._inputs):
+            raise TypeError(f"{self.f.name()} takes {len(self._inputs)} arguments, got {len(args)}")
+        for array, value in zip(self._inputs, args):
+            array[:] = np.ravel(value, order="F")      # CasADi stores column-major
+        self._evaluate()
+        return self._output.copy()
+
+
+def numeric(f: ca.Function) -> NumericCall:
+    """The fast numeric call of `f` (see :class:`NumericCall`)."""
+    return NumericCall(f)

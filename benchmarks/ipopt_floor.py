@@ -8,7 +8,8 @@ ms per iteration in all, of which evaluations (``t_wall_nlp_*``) and IPOPT's own
 rest: KKT factorizations and solves in MUMPS, line search, bookkeeping), and the share of
 iterations with an inertia correction (IPOPT regularized the Hessian, which costs at least one
 more factorization). IPOPT's own part does not depend on the sub-steps: it is the floor of
-an iteration with this linear solver, whatever the evaluations cost.
+an iteration with this linear solver, whatever the evaluations cost. A last row solves
+hold-circle (fixed horizon, almost no inertia corrections) on the same N = 100 grid.
 """
 from __future__ import annotations
 
@@ -41,6 +42,12 @@ def measure(problem, guess, intervals, substeps, repeats, ipopt):
             for k in rows[0]}
 
 
+def _row(label, r):
+    print(f"{label}{r['iterations']:>6}{r['objective']:>13.8f}{r['total']:>9.2f}"
+          f"{r['eval']:>8.2f}{r['ipopt']:>8.2f}{100 * r['corrected']:>14.0f}%"
+          + ("" if r["compiled"] else "  (not compiled)"))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeats", type=int, default=3)
@@ -54,10 +61,10 @@ def main(argv=None):
           f"{'IPOPT':>8}{'inertia corr.':>15}")
     for n in (50, 100, 200):
         for m in (1, 4):
-            r = measure(built.problem, built.guess, n, m, args.repeats, ipopt)
-            print(f"{n:>5}{m:>9}{r['iterations']:>6}{r['objective']:>13.8f}{r['total']:>9.2f}"
-                  f"{r['eval']:>8.2f}{r['ipopt']:>8.2f}{100 * r['corrected']:>14.0f}%"
-                  + ("" if r["compiled"] else "  (not compiled)"))
+            _row(f"{n:>5}{m:>9}", measure(built.problem, built.guess, n, m, args.repeats, ipopt))
+    hold = build(load_problem("hold-circle"))
+    print("hold-circle (fixed horizon), multiple shooting:")
+    _row(f"{100:>5}{4:>9}", measure(hold.problem, hold.guess, 100, 4, args.repeats, ipopt))
 
 
 if __name__ == "__main__":

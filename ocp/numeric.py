@@ -1,8 +1,9 @@
 """Fast repeated numeric calls of a small CasADi Function from Python.
 
-An ODE right-hand side called by SciPy costs about 110 µs per call the ordinary way
-(``f(x, u, p)`` converts every NumPy argument to a DM and back) and under 1 µs through
-``Function.buffer``, which evaluates in place on NumPy arrays held by the caller.
+An ODE right-hand side called by SciPy costs about 110-140 µs per call the ordinary way
+(``f(x, u, p)`` converts every NumPy argument to a DM and back) and about 8 µs through
+``Function.buffer``, which evaluates in place on NumPy arrays held by the caller (the
+evaluation itself is under 1 µs; the rest is copying the arguments in Python).
 """
 
 from __future__ import annotations

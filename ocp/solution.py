@@ -98,6 +98,13 @@ class Solution:
         ``H = L + lambda^T f`` at `costate_points_t`.
     hamiltonian_spread : float
         ``max(H) - min(H)`` (constant H expected for autonomous problems).
+    hamiltonian_arc_spread : float
+        The largest spread of H over a run of points with the same control (an arc of a
+        bang-bang solution, or one collocation interval); NaN if no run has two points.
+        Piecewise-constant controls can switch only at grid nodes, so H jumps at a switch
+        that falls inside an interval even when the costates are exact: a small arc spread
+        beside a large `hamiltonian_spread` says "refine the mesh at the switches", not
+        "the costates are wrong".
     verification : dict
         Independent re-simulation report, see :func:`ocp.verify.verify`.
     history : list of dict
@@ -126,6 +133,7 @@ class Solution:
     costate_points: np.ndarray = field(repr=False)
     hamiltonian: np.ndarray = field(repr=False)
     hamiltonian_spread: float = float("nan")
+    hamiltonian_arc_spread: float = float("nan")
     verification: Dict[str, Any] = field(default_factory=dict, repr=False)
     history: List[Dict[str, Any]] = field(default_factory=list, repr=False)
     multistart: Optional[Dict[str, Any]] = field(default=None, repr=False)
@@ -167,7 +175,7 @@ class Solution:
     def to_dict(self) -> Dict[str, Any]:
         """JSON-safe summary (arrays become lists, non-finite floats None)."""
         keys = ("status", "success", "return_status", "objective", "tf", "t", "x", "u", "method",
-                "options", "stats", "costate_t", "costate", "hamiltonian_spread",
+                "options", "stats", "costate_t", "costate", "hamiltonian_spread", "hamiltonian_arc_spread",
                 "verification", "history", "multistart")
         out = {key: getattr(self, key) for key in keys}
         out["mesh"] = list(self.mesh.fractions) if self.mesh is not None else None

@@ -366,6 +366,7 @@ class Transcription:
             costate_t=t[1:].copy(), costate=multipliers["defect"].T.copy(),
             costate_points_t=ct, costate_points=clam, hamiltonian=hamiltonian,
             hamiltonian_spread=float(np.ptp(hamiltonian)) if hamiltonian.size else float("nan"),
+            hamiltonian_arc_spread=_arc_spread(hamiltonian, cu),
             w=w, lam_x=lam_x, lam_g=lam_g, signature=self.signature,
             dense=self.dense_state(values, t))
 
@@ -375,3 +376,17 @@ class Transcription:
         f = np.array(pr.dynamics.map(n)(x.T, u.T, pr.p))
         lagrange = np.array(pr.lagrange.map(n)(x.T, u.T, pr.p)).ravel()
         return lagrange + np.sum(lam.T * f, axis=0)
+
+
+def _arc_spread(hamiltonian: np.ndarray, u: np.ndarray) -> float:
+    """Largest ``max(H) - min(H)`` over a run of consecutive points with the same control.
+
+    NaN when no run has two points (e.g. shooting with a control that changes every interval).
+    """
+    if hamiltonian.size < 2:
+        return float("nan")
+    u = np.asarray(u, dtype=float).reshape(hamiltonian.size, -1)
+    # an interior-point optimum sits ~1e-8 inside its bounds: equal to 1e-6 is the same control
+    changes = np.any(np.abs(np.diff(u, axis=0)) > 1e-6 * (1.0 + np.abs(u[1:])), axis=1)
+    runs = [run for run in np.split(hamiltonian, np.flatnonzero(changes) + 1) if run.size > 1]
+    return float(max(np.ptp(run) for run in runs)) if runs else float("nan")

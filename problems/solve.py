@@ -97,6 +97,7 @@ def outcome(built: Built, sol: ocp.Solution, **settings) -> Outcome:
         "timings": {k: sol.stats.get(k) for k in ("t_build", "t_solve", "t_eval", "compiled")},
         "verification": {**sol.verification, **full},
         "hamiltonian_spread": sol.hamiltonian_spread,
+        "hamiltonian_arc_spread": sol.hamiltonian_arc_spread,
         "multistart": sol.multistart,
         "refinement": sol.history,
         "geometry": {"sigma": prm.sigma, "rest_centre": list(prm.rest_centre) if prm.lam else None,

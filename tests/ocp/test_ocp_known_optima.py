@@ -44,6 +44,9 @@ def test_min_time_double_integrator_odd_mesh_misses_switch(method):
     assert sol.success
     assert sol.tf - 2 * np.sqrt(d) > 1e-4
     assert sol.verification["max_defect"] < 1e-8
+    # H jumps at the interval that holds the switch, and is constant on each bang arc
+    assert sol.hamiltonian_spread > 1e-2
+    assert sol.hamiltonian_arc_spread < 1e-6
 
 
 @pytest.mark.parametrize("method", METHODS)

@@ -20,7 +20,7 @@ def solve(problem, method: str = "multiple-shooting", intervals=50, degree: int 
           methods: Optional[Sequence[str]] = None, tol: float = 1e-6, max_passes: int = 5,
           expand: bool = True, verbose: bool = False, verify: bool = True,
           derivatives: str = "structured", compile: Optional[bool] = None,
-          threads: int = 1) -> Solution:
+          threads: int = 1, refine_switches: Optional[float] = None) -> Solution:
     """Transcribe and solve an OCP.
 
     Parameters
@@ -50,6 +50,9 @@ def solve(problem, method: str = "multiple-shooting", intervals=50, degree: int 
         Transcriptions for multistart (default ``[method]``).
     tol, max_passes
         Refinement settings.
+    refine_switches : float, optional
+        Also halve the intervals around control switches (jumps above this fraction of the
+        bound range) at every pass; implies `refine` (see :func:`ocp.refine.refine`).
     expand : bool
         Expand the interval kernel to SX.
     verbose : bool
@@ -68,9 +71,12 @@ def solve(problem, method: str = "multiple-shooting", intervals=50, degree: int 
     options = dict(degree=degree, scheme=scheme, substeps=substeps, expand=expand, ipopt=ipopt,
                    verbose=verbose, max_seconds=max_seconds, verify=verify,
                    derivatives=derivatives, compile=compile, threads=threads)
+    refine = refine or refine_switches is not None
     if starts > 1 or (methods is not None and len(methods) > 1):
         return multistart(problem, starts, seed, methods or (method,), intervals, guess,
-                          refine=refine, tol=tol, max_passes=max_passes, **options)
+                          refine=refine, tol=tol, max_passes=max_passes,
+                          switches=refine_switches, **options)
     if refine:
-        return refine_solve(problem, method, intervals, guess, tol, max_passes, **options)
+        return refine_solve(problem, method, intervals, guess, tol, max_passes,
+                            switches=refine_switches, **options)
     return solve_single(problem, method, intervals, guess, **options)

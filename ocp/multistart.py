@@ -19,7 +19,7 @@ def multistart(problem, starts: int = 4, seed: int = 0,
                guess: Optional[Guess] = None,
                builders: Sequence[Callable[[object, np.random.Generator], Guess]] = (),
                scale: float = 0.2, refine: bool = False, tol: float = 1e-6, max_passes: int = 5,
-               **options) -> Solution:
+               switches: Optional[float] = None, **options) -> Solution:
     """Solve from `starts` initial guesses for every method; return the best success.
 
     Guesses, in order: the base guess (`guess` or the linear guess), one per
@@ -40,7 +40,7 @@ def multistart(problem, starts: int = 4, seed: int = 0,
     builders : sequence of callables
     scale : float
         Relative size of the random perturbations.
-    refine, tol, max_passes
+    refine, tol, max_passes, switches
         Refine each start (see :func:`ocp.refine.refine`).
     **options
         Transcription and solve options.
@@ -66,7 +66,8 @@ def multistart(problem, starts: int = 4, seed: int = 0,
     for start in guesses:
         for method in methods:
             if refine:
-                runs.append(refine_solve(problem, method, mesh, start, tol, max_passes, **options))
+                runs.append(refine_solve(problem, method, mesh, start, tol, max_passes,
+                                         switches=switches, **options))
             else:
                 runs.append(solve_single(problem, method, mesh, start, **options))
             used.append(method)

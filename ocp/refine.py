@@ -15,13 +15,22 @@ __all__ = ["refine"]
 
 
 def refine(problem, method: str = "multiple-shooting", mesh=50, guess: Optional[Guess] = None,
-           tol: float = 1e-6, max_passes: int = 5, **options) -> Solution:
+           tol: float = 1e-6, max_passes: int = 5, switches: Optional[float] = None,
+           **options) -> Solution:
     """Solve, split intervals whose error exceeds `tol`, re-solve warm-started; repeat.
 
     The error of interval k is its relative re-simulation defect
     (``verification["interval_defects_rel"]``). Intervals above `tol` are
     halved; the next pass starts from the previous solution re-interpolated
     on the new mesh.
+
+    With `switches`, the two intervals around every control jump larger than
+    ``switches * (u_ub - u_lb)`` are halved too. Piecewise-constant controls can
+    switch only at nodes, so an integrator with no defect still misplaces a
+    bang-bang switch by up to one interval (and H jumps there); halving those
+    intervals each pass moves the switches toward their continuous times. The
+    passes stop when the defects are within `tol` and a pass changed the
+    objective by at most ``tol * max(1, |f|)``, or after `max_passes`.
 
     Parameters
     ----------
@@ -35,6 +44,9 @@ def refine(problem, method: str = "multiple-shooting", mesh=50, guess: Optional[
         Relative defect tolerance per interval.
     max_passes : int
         Maximum number of solves.
+    switches : float, optional
+        Fraction of a control's bound range above which a jump between neighbouring
+        intervals counts as a switch (e.g. 0.25); None: refine on the defect only.
     **options
         Transcription and solve options (see :func:`ocp.registry.split_options`).
 
@@ -42,10 +54,13 @@ def refine(problem, method: str = "multiple-shooting", mesh=50, guess: Optional[
     -------
     Solution
         The last solution, with ``history``: one dict per pass with
-        ``intervals``, ``max_error``, ``objective``, ``status``, ``iterations``.
+        ``intervals``, ``max_error``, ``objective``, ``status``, ``iterations``,
+        ``switches`` (intervals marked at control jumps) and ``hamiltonian_spread``.
     """
     if max_passes < 1:
         raise ValueError(f"max_passes must be >= 1, got {max_passes}")
+    if switches is not None and not 0.0 < switches <= 1.0:
+        raise ValueError(f"switches must be in (0, 1], got {switches}")
     options["verify"] = True
     mesh = Mesh.coerce(mesh)
     history = []
@@ -53,12 +68,30 @@ def refine(problem, method: str = "multiple-shooting", mesh=50, guess: Optional[
         solution = solve_single(problem, method, mesh, guess, **options)
         errors = np.asarray(solution.verification["interval_defects_rel"])
         max_error = float(np.max(errors))
+        at_switch = _around_switches(problem, solution.u, switches)
         history.append({"pass": index, "intervals": mesh.intervals, "max_error": max_error,
                         "objective": solution.objective, "status": solution.status,
-                        "iterations": solution.stats["iterations"]})
-        if not solution.success or max_error <= tol:
+                        "iterations": solution.stats["iterations"],
+                        "switches": int(at_switch.sum()),
+                        "hamiltonian_spread": solution.hamiltonian_spread})
+        split = (errors > tol) | at_switch
+        settled = (index > 0 and max_error <= tol and abs(solution.objective - history[-2]["objective"])
+                   <= tol * max(1.0, abs(solution.objective)))
+        if not solution.success or not split.any() or settled:
             break
-        mesh = mesh.split(errors > tol)
+        mesh = mesh.split(split)
         guess = from_solution(solution)
     solution.history = history
     return solution
+
+
+def _around_switches(problem, u: np.ndarray, fraction: Optional[float]) -> np.ndarray:
+    """Intervals next to a jump of some control larger than `fraction` of its bound range."""
+    marked = np.zeros(u.shape[0], dtype=bool)
+    if fraction is None or u.shape[0] < 2:
+        return marked
+    span = np.asarray(problem.u_ub, float) - np.asarray(problem.u_lb, float)
+    jump = np.any(np.abs(np.diff(u, axis=0)) > fraction * span, axis=1)   # never if unbounded
+    marked[:-1] |= jump
+    marked[1:] |= jump
+    return marked

@@ -52,14 +52,16 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
     ipopt = {"max_iter": max_iter or sv["max_iter"]}
     options = dict(degree=degree, scheme=sv["scheme"], substeps=sv["substeps"], ipopt=ipopt,
                    verbose=verbose, max_seconds=max_seconds, compile=compile)
+    switches = sv["refine_switches"]          # also refine at control switches (implies refine)
+    refine = refine or switches is not None
     # "both": every start is solved by both transcriptions and the best is kept
     methods = BOTH if method == "both" else (method,)
     if starts > 1 or len(methods) > 1:
         sol = multistart(built.problem, starts, sv["seed"], methods, intervals, guess,
-                         builders=gait_builders(built), refine=refine, **options)
+                         builders=gait_builders(built), refine=refine, switches=switches, **options)
     else:
         sol = ocp.solve(built.problem, method=method, intervals=intervals, guess=guess,
-                        refine=refine, **options)
+                        refine=refine, refine_switches=switches, **options)
     return outcome(built, sol, method=sol.method, intervals=intervals, degree=degree, starts=starts)
 
 

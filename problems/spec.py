@@ -53,6 +53,10 @@ def number(v):
     return _number(v)
 
 
+def fraction(v):
+    return _number(v, 0.0, 1.0, lo_open=True)
+
+
 def integer(lo, hi):
     def check(v):
         if isinstance(v, bool) or not isinstance(v, int):
@@ -112,7 +116,8 @@ SCHEMA = {
                "degree": (integer(1, 9), False), "scheme": (choice(SCHEMES), False),
                "substeps": (integer(1, 100), False), "starts": (integer(1, 1000), False),
                "tf_min": (non_negative, False), "tf_max": (positive, False),
-               "refine": (boolean, False), "max_iter": (integer(1, 100000), False),
+               "refine": (boolean, False), "refine_switches": (fraction, False),
+               "max_iter": (integer(1, 100000), False),
                "seed": (integer(0, 2**31 - 1), False)},
 }
 TABLES = ("parameters", "shell", "curve", "bounds", "start", "target", "hold", "solver")
@@ -123,7 +128,8 @@ REQUIRED_TABLES = {"transfer": ("parameters", "curve", "bounds", "target"),
 TRANSFER_STARTS = 4
 SOLVER_DEFAULTS = {"method": "multiple-shooting", "intervals": 40, "degree": 3,
                    "scheme": "legendre", "substeps": 4, "starts": 1, "tf_min": 0.0,
-                   "tf_max": 100.0, "refine": False, "max_iter": 3000, "seed": 0}
+                   "tf_max": 100.0, "refine": False, "refine_switches": None, "max_iter": 3000,
+                   "seed": 0}
 
 
 @dataclass(frozen=True)

@@ -22,9 +22,13 @@ def double_integrator_dynamics():
     return ca.Function("f", [x, u, p], [ca.vertcat(x[1], u)])
 
 
-def min_time_double_integrator(d=1.0):
-    """x'' = u, |u| <= 1, rest at 0 -> rest at d, minimize tf.  T* = 2 sqrt(d)."""
-    return OCP(double_integrator_dynamics(), (0.1, 10.0), u_lb=-1, u_ub=1,
+def min_time_double_integrator(d=1.0, brake=1.0):
+    """x'' = u, -brake <= u <= 1, rest at 0 -> rest at d, minimize tf.
+
+    Bang-bang: u = 1 for t1 = sqrt(2 d b / (b + 1)), then u = -b for t1 / b, with b = brake:
+    T* = t1 (1 + 1/b) = 2 sqrt(d) for b = 1 (switch at T*/2), sqrt(3 d) for b = 2 (at 2 T*/3).
+    """
+    return OCP(double_integrator_dynamics(), (0.1, 10.0), u_lb=-brake, u_ub=1,
                x0_lb=[0, 0], x0_ub=[0, 0], xf_lb=[d, 0], xf_ub=[d, 0],
                mayer=_mayer_tf(2), tf_guess=1.5 * np.sqrt(d), name="min-time-di")
 

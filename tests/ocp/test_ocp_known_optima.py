@@ -125,3 +125,25 @@ def test_costates_match_linear_quadratic(method, scheme):
     assert errors[-1] < 1e-4 and point_error < 1e-4
     assert 3.0 < errors[0] / errors[1] < 5.0
     assert abs(np.mean(sol.hamiltonian) - 0.5 / np.cosh(1.0) ** 2) < 1e-4
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_switch_refinement_converges_to_an_off_grid_switch(method):
+    """Braking at u = -2: T* = sqrt(3 d) with the switch at 2 T*/3, never on a dyadic node.
+
+    Defect refinement has nothing to split (every interval is integrated exactly); halving
+    the intervals at the switch quarters the time lost (the switch interval's error is
+    O(h^2)) and halves H's jump there, pass after pass.
+    """
+    d = 2.0
+    sol = ocp.solve(min_time_double_integrator(d, brake=2.0), method=method, intervals=20, degree=2,
+                    refine_switches=0.25, max_passes=8)
+    assert sol.success
+    lost = np.array([h["objective"] for h in sol.history]) - np.sqrt(3 * d)
+    jumps = np.array([h["hamiltonian_spread"] for h in sol.history])
+    assert len(lost) >= 5 and lost[0] > 1e-3
+    assert np.all(lost > 0) and np.all(lost[1:] / lost[:-1] < 0.3)
+    assert np.all(jumps[1:] / jumps[:-1] < 0.55)
+    assert lost[-1] < 1e-3 * lost[0]
+    assert sol.hamiltonian_arc_spread < 1e-6
+    assert all(h["switches"] > 0 for h in sol.history)

@@ -69,3 +69,18 @@ def test_results_contract_fields(solved):
     header = (folder / "trajectory.csv").read_text().splitlines()[0]
     assert header == "t,x,y,alpha,s,sdot,Omega,xi,eta,v1,v2,omega"
     assert (folder / "controls.csv").read_text().splitlines()[0] == "t_start,t_end,sdot,Omega"
+
+
+def test_switch_refinement_from_the_problem_file_refines_at_the_switches():
+    """solver.refine_switches turns refinement on and splits where the controls switch."""
+    from problems.solve import solve
+
+    spec = problems.load_problem("transfer-circle").with_overrides(
+        {"solver.refine_switches": 0.25, "solver.intervals": 16, "solver.starts": 1})
+    record = solve(spec).record
+    passes = record["refinement"]
+    assert record["success"] and len(passes) >= 2
+    assert all(p["switches"] > 0 for p in passes)
+    sizes = [p["intervals"] for p in passes]
+    assert sizes == sorted(set(sizes))                      # the mesh grows every pass
+    assert record["verification"]["full_model_max_deviation"] < 1e-5

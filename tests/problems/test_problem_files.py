@@ -62,6 +62,8 @@ def test_a_good_file_loads(tmp_path):
     (lambda t: t + "[solver]\ntf_min = 50.0\ntf_max = 10.0\n", "solver.tf_min", "must be below solver.tf_max"),
     (lambda t: t + "[solver]\nintervals = 1\n", "solver.intervals", "must be in [2, 5000]"),
     (lambda t: t + "[solver]\ndegree = 3.5\n", "solver.degree", "expected an integer"),
+    (lambda t: t + "[solver]\nrefine_switches = 0.0\n", "solver.refine_switches", "must be in (0, 1]"),
+    (lambda t: t + "[solver]\nrefine_switches = 1.5\n", "solver.refine_switches", "must be in (0, 1]"),
     (lambda t: t + "[shell]\nradius = 0.2\n", "curve", "leaves the shell"),
     (lambda t: t + "[start]\nalpha = \"spin\"\n", "start.alpha", "expected a number"),
     (lambda t: t.replace("type = \"circle\"\nradius = 0.3", "type = \"slider\"\nangle = 0.0\ns_max = 0.3")

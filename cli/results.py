@@ -20,6 +20,7 @@ from ocp.solution import jsonable  # noqa: F401  (re-exported for the writers)
 
 TRAJECTORY_COLUMNS = ("t", "x", "y", "alpha", "s", "sdot", "Omega", "xi", "eta", "v1", "v2", "omega")
 CONTROL_COLUMNS = ("t_start", "t_end", "sdot", "Omega")
+COSTATE_COLUMNS = ("t", "lambda_x", "lambda_y", "lambda_alpha", "lambda_s", "H", "dH_dsdot", "dH_dOmega")
 
 
 def versions() -> dict:

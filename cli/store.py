@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from . import plots
-from .results import (CONTROL_COLUMNS, TRAJECTORY_COLUMNS, csv_text, jsonable, load_result,
-                      staged_folder, versions, write_text_atomic)
+from .results import (CONTROL_COLUMNS, COSTATE_COLUMNS, TRAJECTORY_COLUMNS, csv_text, jsonable,
+                      load_result, staged_folder, versions, write_text_atomic)
 
 
 def write_outcome(folder: Path, outcome, plot: bool = True):
@@ -18,6 +18,8 @@ def write_outcome(folder: Path, outcome, plot: bool = True):
         write_text_atomic(tmp / "solution.json", json.dumps(jsonable(record), indent=1) + "\n")
         write_text_atomic(tmp / "trajectory.csv", csv_text(TRAJECTORY_COLUMNS, outcome.trajectory))
         write_text_atomic(tmp / "controls.csv", csv_text(CONTROL_COLUMNS, outcome.controls))
+        if outcome.costates is not None:
+            write_text_atomic(tmp / "costates.csv", csv_text(COSTATE_COLUMNS, outcome.costates))
         if plot:
             solution, traj, ctrl = load_result(tmp)
             plots.plot_result(tmp, solution, traj, ctrl)

@@ -98,6 +98,10 @@ class Solution:
         ``H = L + lambda^T f`` at `costate_points_t`.
     hamiltonian_spread : float
         ``max(H) - min(H)`` (constant H expected for autonomous problems).
+    hamiltonian_u : ndarray, shape (n_points, nu)
+        ``dH/du`` at `costate_points_t` (the switching functions of a control-affine
+        problem): the optimal control minimizes H, so a control is at its upper bound where
+        this is negative and at its lower bound where it is positive.
     hamiltonian_arc_spread : float
         The largest spread of H over a run of points with the same control (an arc of a
         bang-bang solution, or one collocation interval); NaN if no run has two points.
@@ -134,6 +138,7 @@ class Solution:
     hamiltonian: np.ndarray = field(repr=False)
     hamiltonian_spread: float = float("nan")
     hamiltonian_arc_spread: float = float("nan")
+    hamiltonian_u: Optional[np.ndarray] = field(default=None, repr=False)
     verification: Dict[str, Any] = field(default_factory=dict, repr=False)
     history: List[Dict[str, Any]] = field(default_factory=list, repr=False)
     multistart: Optional[Dict[str, Any]] = field(default=None, repr=False)

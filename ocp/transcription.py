@@ -345,6 +345,7 @@ class Transcription:
         status = map_status(stats.get("return_status", ""))
         ct, cx, cu, clam = self.costate_points(values, multipliers, t)
         hamiltonian = self._hamiltonian(cx, cu, clam)
+        hamiltonian_u = self._hamiltonian_u(cx, cu, clam)
         t_wall = {k: float(v) for k, v in stats.items() if k.startswith("t_wall_")}
         solve_stats = {
             "iterations": int(stats.get("iter_count", 0)),
@@ -366,9 +367,24 @@ class Transcription:
             costate_t=t[1:].copy(), costate=multipliers["defect"].T.copy(),
             costate_points_t=ct, costate_points=clam, hamiltonian=hamiltonian,
             hamiltonian_spread=float(np.ptp(hamiltonian)) if hamiltonian.size else float("nan"),
-            hamiltonian_arc_spread=_arc_spread(hamiltonian, cu),
+            hamiltonian_arc_spread=_arc_spread(hamiltonian, cu), hamiltonian_u=hamiltonian_u,
             w=w, lam_x=lam_x, lam_g=lam_g, signature=self.signature,
             dense=self.dense_state(values, t))
+
+    def _hamiltonian_u(self, x, u, lam) -> np.ndarray:
+        """``dH/du = L_u + lam^T f_u`` at the rows, shape (n, nu): the switching functions.
+
+        With H = L + lam^T f and CasADi's multiplier signs the optimal u minimizes H: a control
+        sits at its upper bound where dH/du < 0 and at its lower bound where dH/du > 0.
+        """
+        pr, n = self.problem, x.shape[0]
+        if n == 0:
+            return np.zeros((0, pr.nu))
+        xs, us, ps, ls = (ca.MX.sym(name, size) for name, size in
+                          (("x", pr.nx), ("u", pr.nu), ("p", pr.n_p), ("lam", pr.nx)))
+        H = pr.lagrange(xs, us, ps) + ca.dot(ls, pr.dynamics(xs, us, ps))
+        H_u = ca.Function("H_u", [xs, us, ps, ls], [ca.jacobian(H, us).T])
+        return np.array(H_u.map(n)(x.T, u.T, pr.p, lam.T)).T
 
     def _hamiltonian(self, x, u, lam):
         """``H = L + lam^T f`` at the rows of x (n, nx), u (n, nu), lam (n, nx)."""

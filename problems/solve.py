@@ -30,6 +30,7 @@ class Outcome:
     record: dict
     trajectory: np.ndarray          # rows of TRAJECTORY_COLUMNS
     controls: np.ndarray            # rows of CONTROL_COLUMNS
+    costates: np.ndarray | None = None   # rows of COSTATE_COLUMNS
 
 
 def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None = None,
@@ -107,7 +108,7 @@ def outcome(built: Built, sol: ocp.Solution, **settings) -> Outcome:
         "problem": spec.data,
     }
     traj, ctrl = _tables(built, sol)
-    return Outcome(built, sol, record, traj, ctrl)
+    return Outcome(built, sol, record, traj, ctrl, _costates(sol))
 
 
 def _finite_or_none(v):
@@ -119,6 +120,13 @@ def _full_check(built: Built, sol, level_set, goal) -> dict:
         return deviations(built.spec.params, built.spec.curve, level_set, sol.t, sol.x, sol.u, goal)
     except Exception as exc:  # a diverging iterate of a failed solve must still give a result
         return {"full_model_error": f"{type(exc).__name__}: {exc}"}
+
+
+def _costates(sol) -> np.ndarray:
+    """costates.csv rows: t, the costates, H and dH/du at the engine's costate points."""
+    n = len(sol.costate_points_t)
+    H_u = sol.hamiltonian_u if sol.hamiltonian_u is not None else np.full((n, 2), np.nan)
+    return np.column_stack([sol.costate_points_t, sol.costate_points, sol.hamiltonian, H_u])
 
 
 def _tables(built: Built, sol) -> tuple[np.ndarray, np.ndarray]:

@@ -147,3 +147,19 @@ def test_switch_refinement_converges_to_an_off_grid_switch(method):
     assert lost[-1] < 1e-3 * lost[0]
     assert sol.hamiltonian_arc_spread < 1e-6
     assert all(h["switches"] > 0 for h in sol.history)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_switching_function_is_the_velocity_costate_and_has_the_pmp_sign(method):
+    """x'' = u: dH/du = lambda_v exactly; the optimal u minimizes H, so u is at its upper bound
+    where dH/du < 0 and at its lower bound where dH/du > 0 (Pontryagin)."""
+    problem = min_time_double_integrator(2.0, brake=2.0)
+    sol = ocp.solve(problem, method=method, intervals=20, degree=2)
+    assert sol.success
+    H_u = sol.hamiltonian_u[:, 0]
+    np.testing.assert_allclose(H_u, sol.costate_points[:, 1], rtol=0, atol=1e-12)
+    k = np.clip(np.searchsorted(sol.t, sol.costate_points_t, side="left") - 1, 0, sol.intervals - 1)
+    u = sol.u[k, 0]                                      # the control of each costate point's interval
+    upper, lower = np.isclose(u, 1.0, atol=1e-6), np.isclose(u, -2.0, atol=1e-6)
+    assert upper.sum() >= 5 and lower.sum() >= 3
+    assert np.all(H_u[upper] < 0) and np.all(H_u[lower] > 0)

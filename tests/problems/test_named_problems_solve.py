@@ -9,6 +9,7 @@ stays within 2 tol of the point (the box corner alone is sqrt(2) tol away).
 """
 import json
 
+import numpy as np
 import pytest
 
 import problems
@@ -69,6 +70,11 @@ def test_results_contract_fields(solved):
     header = (folder / "trajectory.csv").read_text().splitlines()[0]
     assert header == "t,x,y,alpha,s,sdot,Omega,xi,eta,v1,v2,omega"
     assert (folder / "controls.csv").read_text().splitlines()[0] == "t_start,t_end,sdot,Omega"
+    costates = (folder / "costates.csv").read_text().splitlines()
+    assert costates[0] == "t,lambda_x,lambda_y,lambda_alpha,lambda_s,H,dH_dsdot,dH_dOmega"
+    H = np.array([float(line.split(",")[5]) for line in costates[1:]])
+    assert record["method"] == "multiple-shooting" and len(H) == 30   # one per interval end
+    assert np.ptp(H) == pytest.approx(record["hamiltonian_spread"], rel=1e-9)
 
 
 def test_switch_refinement_from_the_problem_file_refines_at_the_switches():

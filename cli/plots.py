@@ -9,6 +9,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .results import read_csv  # noqa: E402
+
 
 
 def _save(fig, folder: Path, stem: str):
@@ -59,8 +61,9 @@ def plot_path(folder: Path, solution: dict, traj: dict, instants: int = 4):
     _save(fig, folder, "path")
 
 
-def plot_time(folder: Path, solution: dict, traj: dict, controls: dict):
-    """States and controls against time, with their bounds."""
+def plot_time(folder: Path, solution: dict, traj: dict, controls: dict, costates: dict | None = None):
+    """States and controls against time, with their bounds; with the costates, each control's
+    switching function -dH/du on a second axis (the optimal control has its sign on bang arcs)."""
     b = solution["bounds"]
     fig, axes = plt.subplots(3, 2, figsize=(9, 7), sharex=True)
     t = traj["t"]
@@ -80,6 +83,17 @@ def plot_time(folder: Path, solution: dict, traj: dict, controls: dict):
         ax.axhline(bound, color="k", ls="--", lw=0.8)
         ax.axhline(-bound, color="k", ls="--", lw=0.8)
         ax.set_ylabel(label)
+        if costates is not None and f"dH_d{key}" in costates:
+            sigma = -np.asarray(costates[f"dH_d{key}"])
+            top = float(np.nanmax(np.abs(sigma))) if np.isfinite(sigma).any() else 0.0
+            ax.set_ylim(-1.15 * bound, 1.15 * bound)          # both zeros on one line
+            twin = ax.twinx()
+            twin.plot(costates["t"], sigma, color="tab:gray", lw=0.9, ls=":")
+            twin.axhline(0.0, color="tab:gray", lw=0.5)
+            if top > 0:
+                twin.set_ylim(-1.15 * top, 1.15 * top)
+            twin.set_ylabel(f"−∂H/∂{label}", color="tab:gray", fontsize=8)
+            twin.tick_params(axis="y", labelcolor="tab:gray", labelsize=7)
     for ax in axes[-1]:
         ax.set_xlabel("t")
     fig.suptitle(f"{solution['name']} ({solution['method']}): objective {solution['objective']:.6g}")
@@ -106,4 +120,5 @@ def plot_sweep(folder: Path, rows: list[dict], name: str, key: str = "gamma"):
 
 def plot_result(folder: Path, solution: dict, traj: dict, controls: dict):
     plot_path(folder, solution, traj)
-    plot_time(folder, solution, traj, controls)
+    path = Path(folder) / "costates.csv"     # absent in folders written before it existed
+    plot_time(folder, solution, traj, controls, read_csv(path) if path.is_file() else None)

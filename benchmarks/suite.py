@@ -16,7 +16,6 @@ one-time compile cost is reported separately) unless ``--no-compile``.
 """
 from __future__ import annotations
 
-import json
 import os
 import platform
 import statistics
@@ -34,6 +33,7 @@ import opti_baseline  # noqa: E402
 import rockit_baseline  # noqa: E402
 
 import ocp  # noqa: E402
+from cli.results import write_json_atomic  # noqa: E402
 from ocp import codegen  # noqa: E402
 from ocp.guess import from_solution, linear_guess  # noqa: E402
 from problems import load_problem  # noqa: E402
@@ -406,9 +406,7 @@ def run(quick=False, out=None, repeats=None, rockit=True, compile=True, threads=
     if out is not None:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
-        tmp = out / "bench.json.tmp"
-        tmp.write_text(json.dumps(_jsonable(result), indent=1) + "\n", encoding="utf-8")
-        os.replace(tmp, out / "bench.json")
+        write_json_atomic(out / "bench.json", result)
         (out / "bench.txt").write_text(table(result) + "\n", encoding="utf-8")
         (out / "bench.md").write_text(markdown(result) + "\n", encoding="utf-8")
     return result
@@ -439,20 +437,6 @@ def _rockit_version():
         return metadata.version("rockit-meco")
     except Exception:
         return None
-
-
-def _jsonable(value):
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, (np.floating, float)):
-        return float(value) if np.isfinite(value) else None
-    if isinstance(value, (np.integer,)):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
-    return value
 
 
 # ----------------------------------------------------------------------------- table
@@ -502,7 +486,7 @@ def table(result: dict) -> str:
         pts = ", ".join(f"{n}: {s * 1e3:.0f} ms" for n, s in zip(bs["intervals"], bs["seconds"]))
         lines += ["", f"build time ({bs['method']}) {pts}; fitted exponent {bs['exponent']:.2f}"]
     if result.get("levers"):
-        lines += ["", f"levers (transfer-circle ms N=100; ms per iteration: total = evaluations + IPOPT):"]
+        lines += ["", "levers (transfer-circle ms N=100; ms per iteration: total = evaluations + IPOPT):"]
         for lv in result["levers"]:
             lines.append(f"  {lv['name']:<26} {lv['wall_seconds']:8.3f} s {lv['iterations']:5d} it "
                          f"{lv['ms_per_iter']:8.2f} = {lv['eval_ms_per_iter']:7.2f} + {lv['ipopt_ms_per_iter']:5.2f} "

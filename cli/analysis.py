@@ -10,11 +10,10 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 from pathlib import Path
 
-from .results import csv_text, jsonable, staged_folder, versions, write_text_atomic
+from .results import csv_text, staged_folder, versions, write_json_atomic, write_text_atomic
 
 EXIT_OK, EXIT_FAILED = 0, 1
 
@@ -115,7 +114,7 @@ def write_comparison(out: Path, comparison, plot: bool = True) -> dict:
     record = {**comparison.record, "versions": versions()}
     with staged_folder(out) as tmp:
         write_outcome(tmp / "optimal", comparison.optimal, plot=plot)
-        write_text_atomic(tmp / "comparison.json", json.dumps(jsonable(record), indent=1) + "\n")
+        write_json_atomic(tmp / "comparison.json", record)
         write_text_atomic(tmp / "analytic.csv", csv_text(ANALYTIC_COLUMNS, comparison.analytic_table))
         write_text_atomic(tmp / "optimal_polar.csv", csv_text(OPTIMAL_POLAR_COLUMNS, comparison.optimal_polar))
         if comparison.matched_table is not None:
@@ -166,8 +165,7 @@ def run_figures(args) -> int:
             analysis_plots.plot_figure(tmp, name, d, formats)
             summary[name] = {k: v for k, v in d.items() if isinstance(v, (int, float, str))}
             print(f"{name}: {d['caption']}")
-        write_text_atomic(tmp / "figures.json", json.dumps(jsonable({"figures": summary, "versions": versions()}),
-                                                           indent=1) + "\n")
+        write_json_atomic(tmp / "figures.json", {"figures": summary, "versions": versions()})
     print(f"wrote {out}/")
     return EXIT_OK
 
@@ -190,8 +188,7 @@ def write_holdmap(out: Path, hm, plot: bool = True):
 
     with staged_folder(out) as tmp:
         write_text_atomic(tmp / "holdmap.csv", holdmap_csv(hm.rows))
-        write_text_atomic(tmp / "holdmap.json", json.dumps(jsonable(
-            {**hm.settings, "rows": hm.rows, "versions": versions()}), indent=1) + "\n")
+        write_json_atomic(tmp / "holdmap.json", {**hm.settings, "rows": hm.rows, "versions": versions()})
         if plot:
             analysis_plots.plot_holdmap(tmp, hm.rows, hm.settings)
 

@@ -53,6 +53,11 @@ def write_text_atomic(path: Path, text: str):
         raise
 
 
+def write_json_atomic(path: Path, data) -> None:
+    """``data`` as indented JSON (non-finite floats as null), written atomically."""
+    write_text_atomic(path, json.dumps(jsonable(data), indent=1) + "\n")
+
+
 def csv_text(columns, rows) -> str:
     lines = [",".join(columns)]
     lines += [",".join(repr(float(v)) for v in row) for row in np.atleast_2d(rows)]

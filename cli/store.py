@@ -1,21 +1,20 @@
 """Write, re-check and redraw result folders (the layout is in results/README.md)."""
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from . import plots
-from .results import (CONTROL_COLUMNS, COSTATE_COLUMNS, TRAJECTORY_COLUMNS, csv_text, jsonable,
-                      load_result, staged_folder, versions, write_text_atomic)
+from .results import (CONTROL_COLUMNS, COSTATE_COLUMNS, TRAJECTORY_COLUMNS, csv_text, load_result,
+                      staged_folder, versions, write_json_atomic, write_text_atomic)
 
 
 def write_outcome(folder: Path, outcome, plot: bool = True):
     """The complete result folder of one solve, renamed into place at the end."""
     record = {**outcome.record, "versions": versions()}
     with staged_folder(folder) as tmp:
-        write_text_atomic(tmp / "solution.json", json.dumps(jsonable(record), indent=1) + "\n")
+        write_json_atomic(tmp / "solution.json", record)
         write_text_atomic(tmp / "trajectory.csv", csv_text(TRAJECTORY_COLUMNS, outcome.trajectory))
         write_text_atomic(tmp / "controls.csv", csv_text(CONTROL_COLUMNS, outcome.controls))
         if outcome.costates is not None:

@@ -71,12 +71,11 @@ def solve(problem, method: str = "multiple-shooting", intervals=50, degree: int 
     options = dict(degree=degree, scheme=scheme, substeps=substeps, expand=expand, ipopt=ipopt,
                    verbose=verbose, max_seconds=max_seconds, verify=verify,
                    derivatives=derivatives, compile=compile, threads=threads)
-    refine = refine or refine_switches is not None
     if starts > 1 or (methods is not None and len(methods) > 1):
         return multistart(problem, starts, seed, methods or (method,), intervals, guess,
                           refine=refine, tol=tol, max_passes=max_passes,
                           switches=refine_switches, **options)
-    if refine:
+    if refine or refine_switches is not None:
         return refine_solve(problem, method, intervals, guess, tol, max_passes,
                             switches=refine_switches, **options)
     return solve_single(problem, method, intervals, guess, **options)

@@ -41,7 +41,7 @@ def multistart(problem, starts: int = 4, seed: int = 0,
     scale : float
         Relative size of the random perturbations.
     refine, tol, max_passes, switches
-        Refine each start (see :func:`ocp.refine.refine`).
+        Refine each start (see :func:`ocp.refine.refine`); `switches` implies `refine`.
     **options
         Transcription and solve options.
 
@@ -65,7 +65,7 @@ def multistart(problem, starts: int = 4, seed: int = 0,
     runs, used = [], []
     for start in guesses:
         for method in methods:
-            if refine:
+            if refine or switches is not None:       # switch refinement implies refinement
                 runs.append(refine_solve(problem, method, mesh, start, tol, max_passes,
                                          switches=switches, **options))
             else:

@@ -138,6 +138,7 @@ class Transcription:
         self._build_nlp()
         self._build_bounds()
         self._solvers: Dict[str, ca.Function] = {}
+        self._hamiltonian_function: Optional[ca.Function] = None
         self.build_seconds = time.perf_counter() - start
 
     # ----------------------------------------------------------------- hooks
@@ -344,8 +345,7 @@ class Transcription:
         t = tf * self.mesh.nodes
         status = map_status(stats.get("return_status", ""))
         ct, cx, cu, clam = self.costate_points(values, multipliers, t)
-        hamiltonian = self._hamiltonian(cx, cu, clam)
-        hamiltonian_u = self._hamiltonian_u(cx, cu, clam)
+        hamiltonian, hamiltonian_u = self._hamiltonian(cx, cu, clam)
         t_wall = {k: float(v) for k, v in stats.items() if k.startswith("t_wall_")}
         solve_stats = {
             "iterations": int(stats.get("iter_count", 0)),
@@ -371,28 +371,25 @@ class Transcription:
             w=w, lam_x=lam_x, lam_g=lam_g, signature=self.signature,
             dense=self.dense_state(values, t))
 
-    def _hamiltonian_u(self, x, u, lam) -> np.ndarray:
-        """``dH/du = L_u + lam^T f_u`` at the rows, shape (n, nu): the switching functions.
+    def _hamiltonian(self, x, u, lam):
+        """``H = L + lam^T f`` (n,) and ``dH/du = L_u + lam^T f_u`` (n, nu) at the rows of
+        x (n, nx), u (n, nu), lam (n, nx).
 
-        With H = L + lam^T f and CasADi's multiplier signs the optimal u minimizes H: a control
-        sits at its upper bound where dH/du < 0 and at its lower bound where dH/du > 0.
+        dH/du are the switching functions: with CasADi's multiplier signs the optimal u
+        minimizes H, so a control sits at its upper bound where dH/du < 0 and at its lower
+        bound where dH/du > 0.
         """
         pr, n = self.problem, x.shape[0]
         if n == 0:
-            return np.zeros((0, pr.nu))
-        xs, us, ps, ls = (ca.MX.sym(name, size) for name, size in
-                          (("x", pr.nx), ("u", pr.nu), ("p", pr.n_p), ("lam", pr.nx)))
-        H = pr.lagrange(xs, us, ps) + ca.dot(ls, pr.dynamics(xs, us, ps))
-        H_u = ca.Function("H_u", [xs, us, ps, ls], [ca.jacobian(H, us).T])
-        return np.array(H_u.map(n)(x.T, u.T, pr.p, lam.T)).T
-
-    def _hamiltonian(self, x, u, lam):
-        """``H = L + lam^T f`` at the rows of x (n, nx), u (n, nu), lam (n, nx)."""
-        pr, n = self.problem, x.shape[0]
-        f = np.array(pr.dynamics.map(n)(x.T, u.T, pr.p))
-        lagrange = np.array(pr.lagrange.map(n)(x.T, u.T, pr.p)).ravel()
-        return lagrange + np.sum(lam.T * f, axis=0)
-
+            return np.zeros(0), np.zeros((0, pr.nu))
+        if self._hamiltonian_function is None:        # built once per transcription
+            xs, us, ps, ls = (ca.MX.sym(name, size) for name, size in
+                              (("x", pr.nx), ("u", pr.nu), ("p", pr.n_p), ("lam", pr.nx)))
+            H = pr.lagrange(xs, us, ps) + ca.dot(ls, pr.dynamics(xs, us, ps))
+            self._hamiltonian_function = ca.Function("hamiltonian", [xs, us, ps, ls],
+                                                     [H, ca.jacobian(H, us).T])
+        H, H_u = self._hamiltonian_function.map(n)(x.T, u.T, pr.p, lam.T)
+        return np.array(H).ravel(), np.array(H_u).T
 
 def _arc_spread(hamiltonian: np.ndarray, u: np.ndarray) -> float:
     """Largest ``max(H) - min(H)`` over a run of consecutive points with the same control.

@@ -54,7 +54,6 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
     options = dict(degree=degree, scheme=sv["scheme"], substeps=sv["substeps"], ipopt=ipopt,
                    verbose=verbose, max_seconds=max_seconds, compile=compile)
     switches = sv["refine_switches"]          # also refine at control switches (implies refine)
-    refine = refine or switches is not None
     # "both": every start is solved by both transcriptions and the best is kept
     methods = BOTH if method == "both" else (method,)
     if starts > 1 or len(methods) > 1:
@@ -124,9 +123,7 @@ def _full_check(built: Built, sol, level_set, goal) -> dict:
 
 def _costates(sol) -> np.ndarray:
     """costates.csv rows: t, the costates, H and dH/du at the engine's costate points."""
-    n = len(sol.costate_points_t)
-    H_u = sol.hamiltonian_u if sol.hamiltonian_u is not None else np.full((n, 2), np.nan)
-    return np.column_stack([sol.costate_points_t, sol.costate_points, sol.hamiltonian, H_u])
+    return np.column_stack([sol.costate_points_t, sol.costate_points, sol.hamiltonian, sol.hamiltonian_u])
 
 
 def _tables(built: Built, sol) -> tuple[np.ndarray, np.ndarray]:

@@ -51,8 +51,6 @@ def parse_range(text: str, what: str = "--gamma") -> list[float]:
     return [float(np.round(g, 12)) + 0.0 for g in np.linspace(start, stop, count)]
 
 
-parse_grid = parse_range   # the Gamma form
-
 
 def parse_axis(text: str) -> tuple[str, list[float]]:
     """KEY=START:STOP:COUNT; a bare parameter name (Gamma) means parameters.NAME."""
@@ -192,9 +190,12 @@ def run_sweep(spec, axes, out: Path, jobs: int = 1, chains: int = 1, resume: boo
     results: dict[int, dict] = {}
     columns = [column(k) for k, _ in axes] + list(OUTCOME_COLUMNS)
 
-    def collect(rows):
+    def collect(rows, step: bool):
+        """Keep a finished chain's rows and rewrite sweep.csv (step: advance the bar for them)."""
         for i, row in rows:
             results[i] = row
+            if step:
+                bar.step(row)
         write_sweep(out, [results[i] for i in sorted(results)], columns)
 
     if scheduler:
@@ -204,21 +205,15 @@ def run_sweep(spec, axes, out: Path, jobs: int = 1, chains: int = 1, resume: boo
             futures = [client.submit(run_chain, spec, c, str(out), resume, solve_kwargs, pure=False)
                        for c in parts]
             for fut in dask_completed(futures):
-                rows = fut.result()
-                collect(rows)
-                for _, row in rows:
-                    bar.step(row)
+                collect(fut.result(), step=True)
     elif jobs == 1 or len(parts) == 1:
-        for chain in parts:
-            collect(run_chain(spec, chain, out, resume, solve_kwargs, bar.step))
+        for chain in parts:          # in this process the bar moves point by point
+            collect(run_chain(spec, chain, out, resume, solve_kwargs, bar.step), step=False)
     else:
         with ProcessPoolExecutor(max_workers=min(jobs, len(parts))) as pool:
             futures = [pool.submit(run_chain, spec, c, out, resume, solve_kwargs) for c in parts]
             for fut in as_completed(futures):
-                rows = fut.result()
-                collect(rows)
-                for _, row in rows:
-                    bar.step(row)
+                collect(fut.result(), step=True)
     rows = [results[i] for i in sorted(results)]
     write_sweep(out, rows, columns)
     if len(axes) == 1:

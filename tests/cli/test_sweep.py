@@ -4,7 +4,7 @@ import csv
 import pytest
 
 import problems
-from cli.sweep import SWEEP_COLUMNS, parse_grid, run_sweep
+from cli.sweep import SWEEP_COLUMNS, parse_range, run_sweep
 from problems.solve import solve
 
 GAMMAS = [-0.2, -0.1, 0.0, 0.1, 0.2]
@@ -19,7 +19,7 @@ def sweep(tmp_path_factory):
 
 
 def test_grid_passes_through_zero_exactly():
-    grid = parse_grid("-1:1:21")
+    grid = parse_range("-1:1:21")
     assert len(grid) == 21 and grid[10] == 0.0 and grid[0] == -1.0 and grid[-1] == 1.0
 
 

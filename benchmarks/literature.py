@@ -19,9 +19,8 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import ocp  # noqa: E402
+from fluid_ocp import ocp  # noqa: E402
 from literature_problems import CASES  # noqa: E402
 
 METHODS = ("multiple-shooting", "collocation")

@@ -38,7 +38,7 @@ sys.path.insert(0, str(HERE))
 import opti_baseline  # noqa: E402
 import rockit_baseline  # noqa: E402
 
-import ocp  # noqa: E402
+from fluid_ocp import ocp  # noqa: E402
 from fluid_ocp.cli.results import write_json_atomic  # noqa: E402
 from fluid_ocp.ocp import codegen  # noqa: E402
 from fluid_ocp.ocp.guess import from_solution, linear_guess  # noqa: E402

@@ -23,8 +23,9 @@ def inertia_solve(p: Parameters, xi, eta, r1, r2, r3, lam_b=None):
     """
     f, g = -p.m * eta, p.m * xi
     b = p.b_bar + p.m * (xi**2 + eta**2)
-    omega = (r3 - f * r1 / p.a1 - g * r2 / p.a2) / (b - f**2 / p.a1 - g**2 / p.a2)
-    return (r1 - f * omega) / p.a1, (r2 - g * omega) / p.a2, omega
+    i1, i2 = 1.0 / p.a1, 1.0 / p.a2          # constants: multiply, do not divide (hot path)
+    omega = (r3 - f * r1 * i1 - g * r2 * i2) / (b - f**2 * i1 - g**2 * i2)
+    return (r1 - f * omega) * i1, (r2 - g * omega) * i2, omega
 
 
 def gyro(p: Parameters, xi, eta, xi_dot, eta_dot, Omega):

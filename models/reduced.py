@@ -32,6 +32,12 @@ VELOCITY = ("v1", "v2", "omega")           # body-frame velocities w (eq. veloc)
 MASS = ("xi", "eta")                       # the mass position in the body frame
 
 
+def lift_velocity(w, c, sn):
+    """Q w: the body-frame velocities w = (v1, v2, omega) as (x', y', alpha') (eq. kinem_1)."""
+    v1, v2, omega = w
+    return v1 * c - v2 * sn, v1 * sn + v2 * c, omega
+
+
 def layout_names(curve: Curve) -> tuple[tuple[str, ...], tuple[str, ...]]:
     """(state names, control names) of the reduced model on ``curve``: :data:`STATE`,
     :data:`CONTROLS` for a moving mass, :data:`ROTOR_STATE`, :data:`ROTOR_CONTROLS` for a fixed one."""
@@ -74,8 +80,8 @@ class ReducedModel:
 
         def lift(r1, r2, r3, ds):
             """R (r1, r2, r3, ds) with R = diag(Q A^-1, 1) (eq. kinem_1); no ds for a fixed mass."""
-            v1, v2, omega = inertia_solve(prm, xi, eta, r1, r2, r3)
-            return ca.vertcat(v1 * c - v2 * sn, v1 * sn + v2 * c, omega, *([ds] if moving else []))
+            w = inertia_solve(prm, xi, eta, r1, r2, r3)
+            return ca.vertcat(*lift_velocity(w, c, sn), *([ds] if moving else []))
 
         P1, P2, P3 = momenta_on_level_set(prm, x, y, alpha, (px, py, K), lam=lam, chi=chi, zeta=zeta)
         # u per unit control: gyro() is linear in (xi_dot, eta_dot, Omega)
@@ -93,6 +99,10 @@ class ReducedModel:
                                            for i, P in enumerate((P1, P2, P3))))
         object.__setattr__(self, "_velocity", ca.Function(
             "veloc", [z, u, p], [ca.vertcat(*w), ca.vertcat(xi, eta)], ["z", "u", "p"], ["w", "mass"]))
+        # kinem_1 = V0 + V1 s' + V2 Omega, formed as ONE solve A^-1 (P - u) (A^-1 is linear): the
+        # same field with a third of the divisions, which every NLP evaluation and derivative pays
+        zdot = ca.vertcat(*lift_velocity(w, c, sn), *([u_sdot] if moving else []))
+        object.__setattr__(self, "_f", ca.Function("kinem_1", [z, u, p], [zdot], ["z", "u", "p"], ["zdot"]))
 
     @property
     def nz(self) -> int:
@@ -109,12 +119,7 @@ class ReducedModel:
     @property
     def f(self) -> ca.Function:
         """``kinem_1(z, u, p) -> zdot`` (eq. rot_cont for a fixed mass)."""
-        u = ca.SX.sym("u", self.nu)
-        if self.V1 is None:
-            zdot = self.V0 + self.V2 * u[0]
-        else:
-            zdot = self.V0 + self.V1 * u[0] + self.V2 * u[1]
-        return ca.Function("kinem_1", [self.z, u, self.p], [zdot], ["z", "u", "p"], ["zdot"])
+        return self._f
 
     @property
     def velocity(self) -> ca.Function:

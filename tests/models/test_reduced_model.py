@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from fluid_ocp.models import full
-from fluid_ocp.models.curves import Circle, Reciprocating, Slider
+from fluid_ocp.models.curves import Circle, Fixed, Reciprocating, Slider
 from fluid_ocp.models.parameters import ellipse, fig3
 from fluid_ocp.models.reduced import ReducedModel
 from fluid_ocp.models.simulate import simulate_full_on_curve, simulate_reduced
@@ -32,10 +32,19 @@ def test_reduced_and_full_models_agree_under_the_same_controls(curve, Gamma):
 
 
 def test_reduced_field_is_the_sum_of_V0_V1_V2():
+    # kinem_1 is formed as ONE inertia solve of P - u; the fields are three separate solves
     model = ReducedModel(fig3(), Circle(0.3))
     z, u, p = [0.1, 0.2, 0.3, 0.4], [0.7, -1.1], model.parameters()
     V0, V1, V2 = (np.asarray(v).ravel() for v in model.fields(z, p))
     assert np.asarray(model.f(z, u, p)).ravel() == pytest.approx(V0 + 0.7 * V1 - 1.1 * V2, abs=1e-15)
+
+
+def test_fixed_mass_field_is_V0_plus_V2_Omega():
+    model = ReducedModel(ellipse(Gamma=0.7), Fixed(0.1, -0.2))
+    z, p = [0.1, 0.2, 0.3], [0.1, -0.3, 0.2, 0.7]
+    V0, V2 = (np.asarray(v).ravel() for v in model.fields(z, p))
+    assert np.abs(V2).max() > 1e-3      # the rotor turns the body
+    assert np.asarray(model.f(z, [1.3], p)).ravel() == pytest.approx(V0 + 1.3 * V2, abs=1e-15)
 
 
 @pytest.mark.parametrize("curve", CURVES.values(), ids=CURVES.keys())

@@ -9,6 +9,7 @@ transcription has the same grid.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, replace
 from typing import Callable, Optional
 
@@ -261,8 +262,48 @@ def linear_guess(problem, tf: Optional[float] = None, u=None) -> Guess:
     return Guess(state, control, tf)
 
 
+_RK4: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _rk4_accumulator(problem, steps: int) -> ca.Function:
+    """``(x0, U[nu, steps], H[1, steps], P[np, steps], T[1, steps]) -> X[nx, steps]``: `steps`
+    classical RK4 steps of the dynamics (one CasADi mapaccum, cached per problem and count)."""
+    cache = _RK4.setdefault(problem, {})
+    if steps not in cache:
+        if "step" not in cache:
+            dyn = problem.dynamics
+            x, u = ca.SX.sym("x", problem.nx), ca.SX.sym("u", problem.nu)
+            h, p, t = ca.SX.sym("h"), ca.SX.sym("p", problem.n_p), ca.SX.sym("t")
+            timed = dyn.n_in() == 4
+
+            def f(xs, ts):
+                return dyn(xs, u, p, ts) if timed else dyn(xs, u, p)
+            k1 = f(x, t)
+            k2 = f(x + h / 2 * k1, t + h / 2)
+            k3 = f(x + h / 2 * k2, t + h / 2)
+            k4 = f(x + h * k3, t + h)
+            cache["step"] = ca.Function("rk4_step", [x, u, h, p, t],
+                                        [x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+        cache[steps] = cache["step"].mapaccum("rk4_steps", steps)
+    return cache[steps]
+
+
+def _fixed_step(problem, control, tf: float, x0: np.ndarray, steps: int):
+    """States at ``linspace(0, tf, steps + 1)`` under `control` sampled at the step midpoints."""
+    tk = np.linspace(0.0, tf, steps + 1)
+    h = tf / steps
+    U = np.column_stack([np.asarray(control(t + h / 2), dtype=float).ravel() for t in tk[:-1]])
+    P = np.tile(np.asarray(problem.p, float).reshape(-1, 1), (1, steps))
+    X = np.asarray(_rk4_accumulator(problem, steps)(x0, U, np.full((1, steps), h), P, tk[None, :-1]))
+    X = np.column_stack([x0, X]).T
+    if not np.all(np.isfinite(X)):
+        raise ValueError("simulation of the control guess: non-finite states")
+    return tk, X
+
+
 def simulate_guess(problem, control: Callable[[float], np.ndarray], tf: Optional[float] = None,
-                   x0=None, rtol: float = 1e-8, atol: float = 1e-10) -> Guess:
+                   x0=None, rtol: float = 1e-8, atol: float = 1e-10,
+                   steps: Optional[int] = None) -> Guess:
     """Integrate the dynamics forward under a given control function u(t).
 
     Parameters
@@ -276,6 +317,11 @@ def simulate_guess(problem, control: Callable[[float], np.ndarray], tf: Optional
         Initial state (default: from the initial bounds, as in :func:`linear_guess`).
     rtol, atol : float
         Tolerances of the scipy integrator.
+    steps : int, optional
+        Instead of the adaptive integrator, `steps` fixed RK4 steps with the control sampled
+        at each step's midpoint and the state linear between steps: a start, not a reference
+        (one CasADi call; a gait with hundreds of switches costs DOP853 seconds, since it
+        shortens its step at every switch).
 
     Returns
     -------
@@ -284,6 +330,18 @@ def simulate_guess(problem, control: Callable[[float], np.ndarray], tf: Optional
     """
     tf = float(problem.tf_initial if tf is None else tf)
     x0 = _boundary_states(problem)[0] if x0 is None else np.asarray(x0, dtype=float).ravel()
+
+    def control_array(t):
+        return np.array([np.asarray(control(ti), dtype=float).ravel() for ti in _as_times(t)])
+
+    if steps is not None:
+        tk, X = _fixed_step(problem, control, tf, x0, int(steps))
+
+        def fixed_state(t):
+            tq = np.clip(_as_times(t), 0.0, tf)
+            return np.column_stack([np.interp(tq, tk, X[:, i]) for i in range(X.shape[1])])
+        return Guess(fixed_state, control_array, tf)
+
     f, p = numeric(problem.dynamics), problem.p
 
     def rhs(t, x):
@@ -298,9 +356,6 @@ def simulate_guess(problem, control: Callable[[float], np.ndarray], tf: Optional
 
     def state(t):
         return sim.sol(np.clip(_as_times(t), 0.0, tf)).T
-
-    def control_array(t):
-        return np.array([np.asarray(control(ti), dtype=float).ravel() for ti in _as_times(t)])
 
     return Guess(state, control_array, tf)
 

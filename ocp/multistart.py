@@ -144,22 +144,24 @@ class Run:
         return Guess(state, control, float(t[-1]), self.w, self.lam_x, self.lam_g, self.signature)
 
 
-def _init_worker(make_problem, make_start, method, options):
+def _init_worker(make_problem, make_start, method, options, screen_options=None):
     _WORK.clear()
     _WORK.update(problem=make_problem(), make_start=make_start, method=method, options=options,
-                 transcriptions={})
+                 screen_options={**options, **(screen_options or {})}, transcriptions={})
 
 
-def _transcription(mesh):
+def _transcription(mesh, phase: str = "screen"):
+    """The cached transcription of `mesh` with the options of `phase` ("screen" or "polish")."""
     from .mesh import Mesh
     from .registry import make_transcription, split_options
 
     mesh = Mesh.coerce(mesh)
     cache = _WORK["transcriptions"]
-    if mesh.fractions not in cache:
-        build, _ = split_options(_WORK["options"])
-        cache[mesh.fractions] = make_transcription(_WORK["problem"], _WORK["method"], mesh, **build)
-    return cache[mesh.fractions]
+    key = (phase, mesh.fractions)
+    if key not in cache:
+        build, _ = split_options(_WORK["screen_options" if phase == "screen" else "options"])
+        cache[key] = make_transcription(_WORK["problem"], _WORK["method"], mesh, **build)
+    return cache[key]
 
 
 def _as_run(index: int, sol: Solution, seconds: float) -> Run:
@@ -178,7 +180,7 @@ def _screen_task(index: int, mesh) -> Run:
     start = time.perf_counter()
     try:
         guess = _WORK["make_start"](_WORK["problem"], index)
-        _, run = split_options(_WORK["options"])
+        _, run = split_options(_WORK["screen_options"])
         sol = _transcription(mesh).solve(guess, **{**run, "verify": False})
         return _as_run(index, sol, time.perf_counter() - start)
     except Exception as exc:         # a start that cannot even be simulated is a failed run
@@ -204,11 +206,11 @@ class _Pool:
     """`jobs` processes (fork where available: CasADi objects do not pickle, the problem is
     inherited or rebuilt by `make_problem`), or this process when jobs == 1."""
 
-    def __init__(self, jobs, make_problem, make_start, method, options):
+    def __init__(self, jobs, make_problem, make_start, method, options, screen_options=None):
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
 
-        args = (make_problem, make_start, method, options)
+        args = (make_problem, make_start, method, options, screen_options)
         self.executor = None
         if jobs > 1:
             ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
@@ -286,7 +288,7 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
            method: str = "multiple-shooting", mesh=50, min_starts: int = 4,
            max_starts: int = 1000, budget: Optional[float] = None, jobs: int = 1, polish: int = 2,
            tol: float = 1e-6, max_passes: int = 4, switches: Optional[float] = None,
-           rel: float = SAME_OPTIMUM,
+           rel: float = SAME_OPTIMUM, screen_options: Optional[dict] = None,
            progress: Optional[Callable[[int, int, float], None]] = None, **options) -> Solution:
     """Screen many starts on `mesh`, then polish the best few distinct optima by refinement.
 
@@ -312,6 +314,11 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
         Refinement settings.
     rel : float
         Relative objective difference of two optima counted as one.
+    screen_options : dict, optional
+        Transcription and solve options of the screen only, over `options` (e.g. a cheaper
+        integrator and compiled kernels: the screen only ranks basins; the polish and the
+        result use `options`). Compiled kernels (``compile`` in either) are built once here,
+        before the workers start, so that they load the library instead of compiling it each.
     progress : callable, optional
         ``progress(done, total, best)`` after every screened start (as in :func:`multistart`;
         with a `budget` the total grows with the starts run).
@@ -334,8 +341,14 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
     if min_starts < 1:
         raise ValueError(f"min_starts must be >= 1, got {min_starts}")
     t0 = time.monotonic()
-    deadline = None if budget is None else t0 + budget
-    pool = _Pool(jobs, make_problem, make_start, method, options)
+    if jobs > 1:          # compile once here (to the disk cache), not once per worker
+        from .registry import make_transcription, split_options
+        for phase in ({**options, **(screen_options or {})}, options):
+            if phase.get("compile"):
+                make_transcription(make_problem(), method, mesh, **split_options(phase)[0])
+    t_build = time.monotonic() - t0
+    deadline = None if budget is None else time.monotonic() + budget
+    pool = _Pool(jobs, make_problem, make_start, method, options, screen_options)
     try:
         screened = pool.map_within(_screen_task, [(i, mesh) for i in range(max(min_starts, max_starts))],
                                    deadline, min_starts, jobs, _reporter(progress, min_starts))
@@ -377,7 +390,8 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
         "intervals": Mesh.coerce(mesh).intervals,
         "jobs": int(jobs),
         "budget": budget,
-        "seconds": {"screen": t_screen, "polish": t_polish, "total": time.monotonic() - t0},
+        "seconds": {"build": t_build, "screen": t_screen - t_build, "polish": t_polish,
+                    "total": time.monotonic() - t0},
         "spread": {"min": low, "max": high,
                    "relative": (high - low) / max(1.0, abs(low)) if good.size else np.nan},
     }

@@ -37,6 +37,10 @@ MAX_SCREEN_INTERVALS = 200
 POLISH = 2                 # distinct optima refined after the screen
 POLISH_SWITCHES = 0.25     # the polish also refines around bang-bang switches (ocp.refine)
 POLISH_PASSES = 6          # refinement passes of the polish (the reference search's setting)
+# the screen only ranks basins: one RK4 step per interval and compiled kernels (the polish and
+# the result keep the problem's own settings). transfer-circle, 60 starts on 2 cores: 4.5 s wall
+# with these, 11.8 s for 30 starts with 4 steps, uncompiled (benchmarks/optimality.py)
+SCREEN_SUBSTEPS = 1
 
 
 @dataclass(repr=False)
@@ -112,7 +116,8 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
     :func:`ocp.multistart.multistart`); a single start reports once, at its end.
 
     `compile`: kernels compiled to C and cached on disk (default ``$OCP_COMPILE``, see
-    :func:`ocp.transcription.default_compile`).
+    :func:`ocp.transcription.default_compile`; a transfer's search compiles unless `compile`
+    is False or ``$OCP_COMPILE`` is 0/no/off, :func:`search_compile`).
     """
     sv = spec.solver
     method = method or sv["method"]
@@ -144,10 +149,14 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
     if (spec.kind == "transfer" and built.plans and starts > 1 and len(methods) == 1
             and guess is None and not seeds):
         intervals, why = screening_intervals(built, intervals)
+        # a search compiles its kernels unless told not to: hundreds of solves repay the
+        # compile (once per model, then from the disk cache; pure CasADi without a compiler)
+        searching = {**options, "compile": search_compile(compile)}
+        screen = {"substeps": min(SCREEN_SUBSTEPS, sv["substeps"])}
         sol = search(lambda: built.problem, start_sequence(built), method=method, mesh=intervals,
                      min_starts=starts, budget=budget, jobs=jobs, polish=POLISH, progress=progress,
-                     max_passes=POLISH_PASSES,
-                     switches=POLISH_SWITCHES if switches is None else switches, **options)
+                     max_passes=POLISH_PASSES, screen_options=screen,
+                     switches=POLISH_SWITCHES if switches is None else switches, **searching)
         sol.multistart["grid"] = why
     elif starts > 1 or len(methods) > 1 or seeds:
         gaits = gait_builders(built, starts - 1) if spec.kind == "transfer" else []
@@ -166,6 +175,16 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
     out.record["analytic_starts"] = seeded
     out.record["options"]["check_points"] = checks
     return out
+
+
+def search_compile(compile: bool | None) -> bool:
+    """Whether a transfer's search compiles its kernels: yes unless `compile` is False or
+    ``$OCP_COMPILE`` says 0/false/no/off. Measured on transfer-circle (2 cores): the default
+    search screens 69-76 starts and ends in 8.3-10.2 s wall compiled (warm disk cache), 92
+    starts in 14.7 s with pure CasADi kernels in the polish."""
+    if compile is not None:
+        return bool(compile)
+    return os.environ.get("OCP_COMPILE", "").strip().lower() not in ("0", "false", "no", "off")
 
 
 def check_points(spec: ProblemSpec, method: str, degree: int) -> int:

@@ -25,6 +25,12 @@ __all__ = ["Plan", "plans", "horizon_estimate", "StartSequence", "gait_periods",
 PLAN_RTOL = 1e-7          # the library only ranks plans; the solver does the accurate work
 MAX_PERIODS = 400         # a gait slower than distance / 400 periods is not a plan
 NEAR = 2.0                # diverse_order: plans up to NEAR x the shortest horizon come first
+# a start's simulation: fixed RK4 steps (ocp.guess.simulate_guess(steps=...)), STEPS_PER_PERIOD
+# per gait period, at least MIN_STEPS and at most MAX_STEPS (a start is a start: DOP853 spent
+# up to 3.8 s on one fast gait of transfer-circle, the fixed steps 0.02 s)
+STEPS_PER_PERIOD = 16
+MIN_STEPS = 400
+MAX_STEPS = 4000
 
 
 @dataclass(frozen=True)
@@ -212,10 +218,11 @@ class StartSequence:
         if i < len(self.plans):
             pl = self.plans[i]
             tf = float(np.clip(pl.horizon, lo, hi))
-            return ocp.guess.simulate_guess(problem, pl.control, tf=tf, x0=x0, rtol=1e-6, atol=1e-8)
+            steps = min(MAX_STEPS, max(MIN_STEPS, math.ceil(STEPS_PER_PERIOD * tf / pl.gait.period)))
+            return ocp.guess.simulate_guess(problem, pl.control, tf=tf, x0=x0, steps=steps)
         rng = np.random.default_rng([self.seed, i])
         return ocp.guess.simulate_guess(problem, self._seeded(rng), tf=self._seeded_tf(rng, lo, hi),
-                                        x0=x0, rtol=1e-6, atol=1e-8)
+                                        x0=x0, steps=MIN_STEPS)
 
     def _seeded_tf(self, rng, lo, hi) -> float:
         return float(np.clip(self.horizon * math.exp(rng.uniform(-0.4, 0.9)), lo, hi))

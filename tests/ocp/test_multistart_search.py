@@ -71,3 +71,28 @@ def test_budget_runs_at_least_the_minimum_and_more_while_it_lasts():
 def test_cluster_groups_objectives_within_the_relative_tolerance():
     values = np.array([2.0, 1.0, 1.00005, np.nan, 1.5, 2.0001])
     assert cluster(values, 1e-4) == [[1, 2], [4], [0, 5]]
+
+
+def _growth() -> OCP:
+    """x' = x + u, |u| <= 1, x(0) = 2, tf = 1, minimize x(1): u = -1, x(t) = 1 + e^t."""
+    x, u, p = ca.SX.sym("x"), ca.SX.sym("u"), ca.SX.sym("p", 0)
+    x0, xf, tf = ca.SX.sym("x0"), ca.SX.sym("xf"), ca.SX.sym("tf")
+    return OCP(ca.Function("f", [x, u, p], [x + u]), 1.0, u_lb=-1.0, u_ub=1.0, x0_lb=[2.0], x0_ub=[2.0],
+               mayer=ca.Function("m", [x0, xf, tf, p], [xf]), name="growth")
+
+
+def _rk4_end(steps: int) -> float:
+    """x(1) of `steps` classical RK4 steps of x' = x - 1 from 2 (closed form of the scheme)."""
+    h = 1.0 / steps
+    return 1.0 + (1 + h + h**2 / 2 + h**3 / 6 + h**4 / 24) ** steps
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_the_screen_uses_its_own_options_and_the_result_the_problems(jobs):
+    sol = search(_growth, Starts([-0.5]), mesh=8, min_starts=1, jobs=jobs, substeps=4,
+                 screen_options={"substeps": 1}, polish=1, max_passes=1, verify=False)
+    screened = sol.multistart["objectives"][0]
+    # 1 RK4 step per interval (to IPOPT's accuracy: the control ends ~1e-9 inside its bound)
+    assert screened == pytest.approx(_rk4_end(8), abs=1e-7)
+    assert abs(_rk4_end(8) - _rk4_end(32)) > 40 * 1e-7                # 5e-6: visible
+    assert abs(sol.objective - (1 + np.e)) < abs(screened - (1 + np.e)) / 100

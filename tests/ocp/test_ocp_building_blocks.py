@@ -5,6 +5,8 @@ import numpy as np
 import pytest
 
 from fluid_ocp import ocp
+from fluid_ocp.ocp import OCP
+from fluid_ocp.ocp.guess import simulate_guess
 from fluid_ocp.ocp.layout import Layout
 from fluid_ocp.ocp.shooting import rk4_step
 from ocp_cases import (METHODS, brachistochrone, double_integrator_dynamics, forced_pendulum,
@@ -187,3 +189,19 @@ def test_numeric_call_equals_the_ordinary_call():
     np.testing.assert_allclose(numeric(sparse)([1.0, 2.0, 3.0]), [1.0, 0.0, 6.0])
     with pytest.raises(TypeError):
         g(np.zeros(3))
+
+
+def test_fixed_step_guess_is_classical_rk4():
+    # x' = (x, t) with u = 1: x1' = x1 + u, x2' = t; RK4 integrates x2 exactly (t^2 / 2) and x1
+    # with its closed-form amplification factor
+    x, u, p, t = ca.SX.sym("x", 2), ca.SX.sym("u"), ca.SX.sym("p", 0), ca.SX.sym("t")
+    f = ca.Function("f", [x, u, p, t], [ca.vertcat(x[0] + u, t)])
+    pr = OCP(f, 2.0, u_lb=-1.0, u_ub=1.0, x0_lb=[0.0, 0.0], x0_ub=[0.0, 0.0], name="rk4-check")
+    g = simulate_guess(pr, lambda s: [1.0], tf=2.0, steps=40)
+    h = 2.0 / 40
+    R = 1 + h + h**2 / 2 + h**3 / 6 + h**4 / 24
+    end = g.state(2.0)[0]
+    assert end[0] == pytest.approx(R**40 - 1.0, abs=1e-12)             # x1 = e^t - 1 under RK4
+    assert end[1] == pytest.approx(2.0, abs=1e-12)                      # t^2 / 2 at t = 2
+    adaptive = simulate_guess(pr, lambda s: [1.0], tf=2.0)
+    assert np.abs(g.state([0.5, 1.3]) - adaptive.state([0.5, 1.3])).max() < 2e-3   # linear between steps

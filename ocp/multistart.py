@@ -188,6 +188,44 @@ def _screen_task(index: int, mesh) -> Run:
                    message=f"{type(exc).__name__}: {exc}")
 
 
+#: Relative sizes of a hop's perturbation, taken in turn (see :func:`_hop_task`).
+HOP_SCALES = (0.1, 0.3, 0.5)
+
+
+def _hop_task(index: int, screened: Run, mesh, hops: int, seed: int) -> Run:
+    """Basin hopping from a screened optimum, in this process (never raises).
+
+    `hops` times: perturb the incumbent (:func:`ocp.guess.perturb`, relative size cycling
+    through :data:`HOP_SCALES`, 4-24 random knots), solve on the screen's transcription, and
+    keep the result when it is lower. The local optima of a transfer come in families (the
+    same strokes, shifted or stretched), so a lower one is often a perturbation away where no
+    fresh start reaches it. Deterministic: the perturbations depend on (`seed`, `index`) only.
+    The returned run carries ``message = "hops: <accepted>/<hops>"``.
+    """
+    import time
+
+    from .registry import split_options
+
+    start = time.perf_counter()
+    rng = np.random.default_rng([seed, index])
+    _, run = split_options(_WORK["screen_options"])
+    tr = _transcription(mesh)
+    incumbent, accepted = screened, 0
+    for k in range(hops):
+        try:
+            guess = perturb(incumbent.guess(), rng, HOP_SCALES[k % len(HOP_SCALES)],
+                            _WORK["problem"].tf_bounds, knots=int(rng.integers(4, 25)))
+            sol = tr.solve(guess, **{**run, "verify": False})
+        except Exception:                 # a perturbation that cannot be solved is a failed hop
+            continue
+        if sol.success and np.isfinite(sol.objective) and sol.objective < incumbent.objective - 1e-9 * max(
+                1.0, abs(incumbent.objective)):
+            incumbent, accepted = _as_run(index, sol, 0.0), accepted + 1
+    incumbent.seconds = time.perf_counter() - start
+    incumbent.message = f"hops: {accepted}/{hops}"
+    return incumbent
+
+
 def _polish_task(index: int, screened: Run, mesh, refine_options: dict) -> Run:
     """Mesh refinement (:func:`ocp.refine.refine`) from a screened run, in this process."""
     import time
@@ -289,6 +327,7 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
            max_starts: int = 1000, budget: Optional[float] = None, jobs: int = 1, polish: int = 2,
            tol: float = 1e-6, max_passes: int = 4, switches: Optional[float] = None,
            rel: float = SAME_OPTIMUM, screen_options: Optional[dict] = None,
+           hops: int = 0, hop_heads: int = 4, seed: int = 0,
            progress: Optional[Callable[[int, int, float], None]] = None, **options) -> Solution:
     """Screen many starts on `mesh`, then polish the best few distinct optima by refinement.
 
@@ -319,6 +358,11 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
         integrator and compiled kernels: the screen only ranks basins; the polish and the
         result use `options`). Compiled kernels (``compile`` in either) are built once here,
         before the workers start, so that they load the library instead of compiling it each.
+    hops, hop_heads, seed : int
+        Basin hopping between the screen and the polish: from each of the `hop_heads` lowest
+        distinct screened optima, `hops` perturbations on the screen's grid, each kept when
+        lower (:func:`_hop_task`; a fixed count, not a time, so the result does not depend on
+        the machine; `seed` seeds the perturbations). 0 hops: none.
     progress : callable, optional
         ``progress(done, total, best)`` after every screened start (as in :func:`multistart`;
         with a `budget` the total grows with the starts run).
@@ -328,9 +372,11 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
     Solution
         The best polished solution (solved again here from its warm start, so it is complete),
         with ``multistart``: ``starts`` run, ``objectives`` and ``statuses`` of the screen,
-        ``optima`` (distinct screened optima, lowest first: ``objective`` and ``count``),
-        ``reached_best`` (screened starts in the optimum that polished best), ``confirmed``
-        (more than one start reached it), ``best`` (its lowest start), ``polished``,
+        ``optima`` (distinct optima of the screen and the hops, lowest first: ``objective``
+        and ``count``), ``reached_best`` (screened starts and hops in the optimum that
+        polished best), ``confirmed`` (more than one reached it), ``best`` (its lowest
+        member: a start, or hop j as ``starts + j``), ``hops`` (per hop: the screened start
+        it left, its end, and the perturbations accepted), ``polished``,
         ``intervals``, ``seconds`` {screen, polish, total}, ``jobs``, ``budget`` and ``spread``.
     """
     import time
@@ -355,13 +401,21 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
         t_screen = time.monotonic() - t0
         values = np.array([r.objective if r.success else np.nan for r in screened])
         groups = cluster(values, rel)
+        hop_from = [g[0] for g in groups[:hop_heads]] if hops > 0 else []
+        hopped = pool.map_within(_hop_task, [(i, screened[i], mesh, hops, seed) for i in hop_from],
+                                 None, len(hop_from), jobs)
+        t_hop = time.monotonic() - t0 - t_screen
+        # the candidates: every screened start, then every hop's end (index len(screened) + j)
+        runs = screened + hopped
+        values = np.array([r.objective if r.success else np.nan for r in runs])
+        groups = cluster(values, rel)
         heads = [g[0] for g in groups[:polish]] or [0]
         refine_options = dict(tol=tol, max_passes=max_passes, switches=switches)
-        polished = pool.map_within(_polish_task, [(i, screened[i], Mesh(screened[i].fractions) if screened[i].fractions else mesh,
+        polished = pool.map_within(_polish_task, [(i, runs[i], Mesh(runs[i].fractions) if runs[i].fractions else mesh,
                                                    refine_options) for i in heads], None, len(heads), jobs)
     finally:
         pool.close()
-    t_polish = time.monotonic() - t0 - t_screen
+    t_polish = time.monotonic() - t0 - t_screen - t_hop
     pv = np.array([r.objective if r.success else np.nan for r in polished])
     k = int(np.nanargmin(pv)) if np.isfinite(pv).any() else 0
     winner = polished[k]
@@ -373,7 +427,8 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
         sol = solve_single(problem, method, final_mesh, Run(**{**winner.__dict__, "w": None}).guess(),
                            **options)
     best_group = next((g for g in groups if heads[k] in g), [heads[k]])
-    good = values[np.isfinite(values)]
+    n_screen = len(screened)
+    good = values[:n_screen][np.isfinite(values[:n_screen])]
     low, high = (float(good.min()), float(good.max())) if good.size else (np.nan, np.nan)
     sol.history = winner.history or []
     sol.multistart = {
@@ -385,12 +440,14 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
         "reached_best": len(best_group),
         "confirmed": len(best_group) > 1,
         "best": int(heads[k]),
+        "hops": [{"from": int(i), "screened": float(values[i]), "objective": float(r.objective),
+                  "accepted": r.message} for i, r in zip(hop_from, hopped)],
         "polished": [{"start": int(i), "objective": float(r.objective), "status": r.status,
                       "intervals": r.intervals} for i, r in zip(heads, polished)],
         "intervals": Mesh.coerce(mesh).intervals,
         "jobs": int(jobs),
         "budget": budget,
-        "seconds": {"build": t_build, "screen": t_screen - t_build, "polish": t_polish,
+        "seconds": {"build": t_build, "screen": t_screen - t_build, "hop": t_hop, "polish": t_polish,
                     "total": time.monotonic() - t0},
         "spread": {"min": low, "max": high,
                    "relative": (high - low) / max(1.0, abs(low)) if good.size else np.nan},

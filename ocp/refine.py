@@ -14,6 +14,16 @@ from .solution import Solution
 __all__ = ["refine"]
 
 
+#: IPOPT options of every pass after the first: it starts from the previous pass's solution
+#: interpolated onto the split mesh (no multipliers fit the new mesh), and with IPOPT's default
+#: barrier (mu_init 0.1) and bound push that point is pushed off its arcs and the pass can land
+#: in another local optimum. Measured on transfer-circle (5 screened optima refined, 6 passes,
+#: switch refinement): with the defaults 2 of 5 ended at T = 4.91498, 2 at 4.71182, 1 at 4.70230;
+#: with these, all 5 at 4.69872 ... 4.69953, each pass lower than the one before.
+LOCAL = {"mu_init": 1e-4, "bound_push": 1e-8, "bound_frac": 1e-8,
+         "slack_bound_push": 1e-8, "slack_bound_frac": 1e-8}
+
+
 def refine(problem, method: str = "multiple-shooting", mesh=50, guess: Optional[Guess] = None,
            tol: float = 1e-6, max_passes: int = 5, switches: Optional[float] = None,
            **options) -> Solution:
@@ -22,7 +32,8 @@ def refine(problem, method: str = "multiple-shooting", mesh=50, guess: Optional[
     The error of interval k is its relative re-simulation defect
     (``verification["interval_defects_rel"]``). Intervals above `tol` are
     halved; the next pass starts from the previous solution re-interpolated
-    on the new mesh.
+    on the new mesh, with a small barrier and bound push (:data:`LOCAL`, the caller's
+    ``ipopt`` options over it) so that it stays in the previous pass's basin.
 
     With `switches`, the two intervals around every control jump larger than
     ``switches * (u_ub - u_lb)`` are halved too. Piecewise-constant controls can
@@ -81,6 +92,7 @@ def refine(problem, method: str = "multiple-shooting", mesh=50, guess: Optional[
             break
         mesh = mesh.split(split)
         guess = from_solution(solution)
+        options["ipopt"] = {**LOCAL, **(options.get("ipopt") or {})}
     solution.history = history
     return solution
 

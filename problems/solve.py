@@ -41,6 +41,11 @@ POLISH_PASSES = 6          # refinement passes of the polish (the reference sear
 # the result keep the problem's own settings). transfer-circle, 60 starts on 2 cores: 4.5 s wall
 # with these, 11.8 s for 30 starts with 4 steps, uncompiled (benchmarks/optimality.py)
 SCREEN_SUBSTEPS = 1
+# basin hopping from the HOP_HEADS lowest screened optima, HOPS perturbations each
+# (ocp.multistart.search): on transfer-circle 30 hops from the best of 60 screened starts
+# went 4.70756 -> 4.70162 on the screen's grid, below the best of 1000 fresh starts (4.7035)
+HOPS = 30
+HOP_HEADS = 4
 
 
 @dataclass(repr=False)
@@ -155,7 +160,8 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
         screen = {"substeps": min(SCREEN_SUBSTEPS, sv["substeps"])}
         sol = search(lambda: built.problem, start_sequence(built), method=method, mesh=intervals,
                      min_starts=starts, budget=budget, jobs=jobs, polish=POLISH, progress=progress,
-                     max_passes=POLISH_PASSES, screen_options=screen,
+                     max_passes=POLISH_PASSES, screen_options=screen, hops=HOPS,
+                     hop_heads=HOP_HEADS, seed=sv["seed"],
                      switches=POLISH_SWITCHES if switches is None else switches, **searching)
         sol.multistart["grid"] = why
     elif starts > 1 or len(methods) > 1 or seeds:

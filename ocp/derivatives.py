@@ -31,7 +31,7 @@ from . import codegen
 __all__ = ["LocalDerivatives", "local_derivatives", "StructuredDerivatives", "forget"]
 
 #: Bump when the generated local functions change (part of the compile cache key).
-VERSION = "1"
+VERSION = "2"
 
 _MEMO: Dict[str, "LocalDerivatives"] = {}
 
@@ -52,9 +52,13 @@ class LocalDerivatives:
     Interval functions take the kernel's inputs ``(x, x_next, u, h, p, z)``:
     ``interval_jac -> (r, jac_nz)`` with ``r = (defect, collocation, path)``;
     ``interval_grad -> (q, grad_nz)`` of the quadrature (absent when it is zero);
-    ``interval_hess(.., lam_r, sigma) -> hess_nz`` of ``lam_r' r + sigma q``.
+    ``interval_hess(.., lam_r, sigma) -> hess_nz`` of ``lam_r' r + sigma q``;
+    ``interval_lag(.., lam_r, sigma) -> (grad, hess_nz)``: the gradient (dense, in ``v``) and
+    the Hessian of the same Lagrangian from one graph (the Hessian's reverse sweep forms the
+    gradient anyway; one CSE over both), for fatrop's reverse derivatives.
     End functions take ``(x0, xf, u_last, tf, p)``: ``end_jac -> (mayer, mayer_grad_nz,
-    r_end, jac_nz)`` with ``r_end = (path_final, boundary)``; ``end_hess(.., lam_end, sigma)``.
+    r_end, jac_nz)`` with ``r_end = (path_final, boundary)``; ``end_hess(.., lam_end, sigma)``;
+    ``end_lag(.., lam_end, sigma) -> (grad, hess_nz)`` (dense gradient in ``e``).
 
     Attributes
     ----------
@@ -82,7 +86,8 @@ class LocalDerivatives:
         self.has_quad = not ca.SX(quad).is_zero()
         J = ca.jacobian(r, v)
         L = ca.dot(lam, r) + (sigma * quad if self.has_quad else 0)
-        H = ca.triu(ca.hessian(L, v)[0])
+        H_full, G = ca.hessian(L, v)
+        H, G = ca.triu(H_full), ca.densify(G)
         Gq = ca.jacobian(quad, v)
         self.n_r, self.n_v = r.shape[0], v.shape[0]
         self.jac, self.hess, self.grad = _triplets(J), _triplets(H), _triplets(Gq)[1]
@@ -97,7 +102,8 @@ class LocalDerivatives:
                            pr.boundary(x0, xf, tf, p))
         lam_end = ca.SX.sym("lam_end", r_end.shape[0])
         Je, Ge = ca.jacobian(r_end, e), ca.jacobian(mayer, e)
-        He = ca.triu(ca.hessian(ca.dot(lam_end, r_end) + sigma * mayer, e)[0])
+        He_full, Ge_lag = ca.hessian(ca.dot(lam_end, r_end) + sigma * mayer, e)
+        He, Ge_lag = ca.triu(He_full), ca.densify(Ge_lag)
         self.n_end = r_end.shape[0]
         self.end_jac, self.end_hess, self.end_grad = _triplets(Je), _triplets(He), _triplets(Ge)[1]
 
@@ -106,6 +112,7 @@ class LocalDerivatives:
         io = ["x", "x_next", "u", "h", "p", "z"]
         end_io = ["x0", "xf", "u_last", "tf", "p"]
         cse = ca.cse if compile else (lambda e: e)   # CSE costs ~0.4 s; worth it once compiled
+        cse_all = ca.cse if compile else (lambda es: es)  # one CSE over several outputs
 
         def build():
             fs = [
@@ -119,13 +126,17 @@ class LocalDerivatives:
                             end_io, ["mayer", "mayer_grad", "r", "jac"]),
                 ca.Function(f"{tag}_end_hess", end_args + [lam_end, sigma], [cse(_nonzeros(He))],
                             end_io + ["lam", "sigma"], ["hess"]),
+                ca.Function(f"{tag}_interval_lag", args + [lam, sigma], cse_all([G, _nonzeros(H)]),
+                            io + ["lam", "sigma"], ["grad", "hess"]),
+                ca.Function(f"{tag}_end_lag", end_args + [lam_end, sigma], cse_all([Ge_lag, _nonzeros(He)]),
+                            end_io + ["lam", "sigma"], ["grad", "hess"]),
             ]
             if self.has_quad:
                 fs.append(ca.Function(f"{tag}_interval_grad", args, [cse(quad), cse(_nonzeros(Gq))],
                                       io, ["q", "grad"]))
             return fs
 
-        keys = ["interval", "interval_jac", "interval_hess", "end_jac", "end_hess"]
+        keys = ["interval", "interval_jac", "interval_hess", "end_jac", "end_hess", "interval_lag", "end_lag"]
         keys += ["interval_grad"] if self.has_quad else []
         self.compiled = False
         functions = None

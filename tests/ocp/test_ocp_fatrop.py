@@ -179,3 +179,57 @@ def test_fatrop_structured_derivatives_give_the_same_iterates(method):
     assert structured.stats["iterations"] == ad.stats["iterations"]
     assert abs(structured.objective - ad.objective) <= 1e-8 * abs(ad.objective)
     np.testing.assert_allclose(structured.w, ad.w, rtol=0, atol=1e-8)
+
+
+def _nonlinear_free_time_problem():
+    """Van der Pol, free final time, a nonlinear Lagrange term, a nonlinear path constraint, a
+    boundary condition at tf and a parameter: every part of the interval and end Lagrangians."""
+    x, u, p = ca.SX.sym("x", 2), ca.SX.sym("u"), ca.SX.sym("p", 1)
+    f = ca.Function("f", [x, u, p], [ca.vertcat(x[1], p[0] * (1 - x[0] ** 2) * x[1] - x[0] + u)])
+    lagrange = ca.Function("L", [x, u, p], [x[0] ** 2 * x[1] ** 2 + u ** 2])
+    path = ca.Function("g", [x, u, p], [x[0] * x[1] * p[0]])      # fatrop: no control at the last node
+    x0, xf, tf = ca.SX.sym("x0", 2), ca.SX.sym("xf", 2), ca.SX.sym("tf")
+    boundary = ca.Function("r", [x0, xf, tf, p], [xf[0] ** 2 + xf[1] ** 2 - tf])
+    mayer = ca.Function("mayer", [x0, xf, tf, p], [tf ** 2 + xf[0] * xf[1]])
+    return ocp.OCP(f, (0.5, 5.0), u_lb=-1, u_ub=1, x0_lb=[0, 1], x0_ub=[0, 1], path=path, g_ub=0.5,
+                   boundary=boundary, lagrange=lagrange, mayer=mayer, p=[1.3], tf_guess=2.0)
+
+
+@pytest.mark.parametrize("compile", [False, pytest.param(True, marks=pytest.mark.skipif(
+    codegen.compiler() is None, reason="no C compiler"))])
+@pytest.mark.parametrize("method", METHODS)
+def test_interval_and_end_lagrangian_functions_equal_casadi_ad_of_the_kernel(method, compile):
+    """interval_lag / end_lag (gradient and upper Hessian of one interval's and of the end
+    term's Lagrangian, from one graph) against CasADi's MX AD of the kernel and the end terms."""
+    pr = _nonlinear_free_time_problem()
+    tr = ocp.make_transcription(pr, method, 4, substeps=2, compile=compile)
+    loc, F, rng = tr.local, tr.local.functions, np.random.default_rng(5)
+    kernel = tr.kernel
+    sym = [ca.MX.sym(kernel.name_in(i), kernel.sparsity_in(i)) for i in range(kernel.n_in())]
+    x, x_next, u, h, p, z = sym
+    defect, colloc, quad, path = kernel.call(sym)
+    r = ca.vertcat(defect, colloc, path)
+    lam, sigma = ca.MX.sym("lam", r.shape[0]), ca.MX.sym("sigma")
+    v = ca.vertcat(x, x_next, u, z, h)
+    lag = ca.dot(lam, r) + sigma * quad
+    ref = ca.Function("ref", sym + [lam, sigma], [ca.gradient(lag, v), ca.hessian(lag, v)[0]])
+    vals = [rng.uniform(0.5, 1.5, s.shape) for s in sym] + [rng.standard_normal(r.shape[0]), 0.7]
+    grad, hess = (np.array(o) for o in F["interval_lag"](*vals))
+    g_ref, h_ref = (np.array(ca.densify(o)) for o in ref(*vals))
+    np.testing.assert_allclose(grad.ravel(), g_ref.ravel(), rtol=0, atol=1e-12)
+    hr, hc = loc.hess
+    np.testing.assert_allclose(hess.ravel(), h_ref[hr, hc], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(np.triu(h_ref)[np.triu(h_ref) != 0].size, np.count_nonzero(hess), rtol=0)
+
+    x0, xf, ul, tf = (ca.MX.sym(n, k) for n, k in (("x0", 2), ("xf", 2), ("u_last", 1), ("tf", 1)))
+    r_end = ca.vertcat(pr.path(xf, ul, p), pr.boundary(x0, xf, tf, p))
+    lam_e = ca.MX.sym("lam_end", r_end.shape[0])
+    e = ca.vertcat(x0, xf, ul, tf)
+    lag_e = ca.dot(lam_e, r_end) + sigma * pr.mayer(x0, xf, tf, p)
+    ref_e = ca.Function("ref_e", [x0, xf, ul, tf, p, lam_e, sigma], [ca.gradient(lag_e, e), ca.hessian(lag_e, e)[0]])
+    vals = [rng.uniform(0.5, 1.5, k) for k in (2, 2, 1, 1)] + [pr.p, rng.standard_normal(r_end.shape[0]), 0.7]
+    grad, hess = (np.array(o) for o in F["end_lag"](*vals))
+    g_ref, h_ref = (np.array(ca.densify(o)) for o in ref_e(*vals))
+    np.testing.assert_allclose(grad.ravel(), g_ref.ravel(), rtol=0, atol=1e-12)
+    ehr, ehc = loc.end_hess
+    np.testing.assert_allclose(hess.ravel(), h_ref[ehr, ehc], rtol=0, atol=1e-12)

@@ -233,3 +233,50 @@ def test_interval_and_end_lagrangian_functions_equal_casadi_ad_of_the_kernel(met
     np.testing.assert_allclose(grad.ravel(), g_ref.ravel(), rtol=0, atol=1e-12)
     ehr, ehc = loc.end_hess
     np.testing.assert_allclose(hess.ravel(), h_ref[ehr, ehc], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("case", ["nonlinear-free-time", "min-time-di"])
+def test_fatrop_nlp_functions_equal_casadi_ad_of_the_stage_nlp(case, method):
+    """The functions fatrop's plugin builds from the stage derivatives (nlp_f, nlp_g, nlp_jac_g,
+    nlp_grad_f, nlp_hess_l: both its outputs) equal CasADi's AD of the stage NLP, at points visited in the
+    order A, B, A, B (the callbacks memoize by input), and the reverse derivative's Jacobian,
+    asked for every block (fatrop's Hessian never asks for J'), is exact too."""
+    from fluid_ocp.ocp.stage_derivatives import StageDerivatives
+
+    problem = _nonlinear_free_time_problem() if case == "nonlinear-free-time" else min_time_double_integrator()
+    tr = ocp.make_transcription(problem, method, 5)
+    tr.solve(nlp="fatrop", verify=False, ipopt={"max_iter": 1})
+    solver = list(tr._solvers.values())[-1]
+    assert isinstance(tr._stage_derivatives, StageDerivatives)
+    stage = tr._stage_nlp
+    x, p, f, g = (stage.nlp[k] for k in ("x", "p", "f", "g"))
+    sigma, lam = ca.MX.sym("sigma"), ca.MX.sym("lam", g.numel())
+    lag = sigma * f + ca.dot(lam, g)
+    ref = {"nlp_f": ca.Function("r0", [x, p], [f]), "nlp_g": ca.Function("r0", [x, p], [g]),
+           "nlp_jac_g": ca.Function("r1", [x, p], [g, ca.jacobian(g, x)]),
+           "nlp_grad_f": ca.Function("r2", [x, p], [ca.gradient(f, x)]),
+           "nlp_hess_l": ca.Function("r3", [x, p, sigma, lam], [ca.gradient(lag, x), ca.hessian(lag, x)[0]])}
+    rng = np.random.default_rng(7)
+    points = [(rng.uniform(0.5, 1.5, x.numel()), rng.uniform(0.5, 2.0), rng.standard_normal(g.numel()))
+              for _ in range(2)]
+    for w, s, lv in points + points:
+        for name, fun in ref.items():
+            args = (w, problem.p) + ((s, lv) if name == "nlp_hess_l" else ())
+            mine, theirs = solver.get_function(name).call(list(args)), fun.call(list(args))
+            assert len(mine) == len(theirs)
+            for a, b in zip(mine, theirs):
+                np.testing.assert_allclose(np.array(ca.densify(a)), np.array(ca.densify(b)), rtol=0, atol=1e-12)
+
+    sd = tr._stage_derivatives
+    rev = sd._g._rev
+    jac_rev = rev.jacobian()
+    gx = ca.Function("gx", [x, p], [g])
+    for w, s, lv in points + points:
+        out = jac_rev(w, problem.p, gx(w, problem.p), lv, 0, 0)
+        np.testing.assert_allclose(np.array(ca.densify(out[0])), np.array(sd.hess_lag(w, problem.p, 0, lv)),
+                                   rtol=0, atol=1e-12)
+        np.testing.assert_allclose(np.array(ca.densify(out[3])), np.array(sd.jac_g(w, problem.p)).T,
+                                   rtol=0, atol=1e-12)
+        np.testing.assert_allclose(np.array(rev(w, problem.p, 0, lv)[0]).ravel(),
+                                   np.array(sd.grad_lag(w, problem.p, 0, lv)).ravel(), rtol=0, atol=1e-12)

@@ -31,7 +31,7 @@ from . import codegen
 __all__ = ["LocalDerivatives", "local_derivatives", "StructuredDerivatives", "forget"]
 
 #: Bump when the generated local functions change (part of the compile cache key).
-VERSION = "2"
+VERSION = "1"
 
 _MEMO: Dict[str, "LocalDerivatives"] = {}
 
@@ -52,13 +52,17 @@ class LocalDerivatives:
     Interval functions take the kernel's inputs ``(x, x_next, u, h, p, z)``:
     ``interval_jac -> (r, jac_nz)`` with ``r = (defect, collocation, path)``;
     ``interval_grad -> (q, grad_nz)`` of the quadrature (absent when it is zero);
-    ``interval_hess(.., lam_r, sigma) -> hess_nz`` of ``lam_r' r + sigma q``;
+    ``interval_hess(.., lam_r, sigma) -> hess_nz`` of ``lam_r' r + sigma q``.
+    End functions take ``(x0, xf, u_last, tf, p)``: ``end_jac -> (mayer, mayer_grad_nz,
+    r_end, jac_nz)`` with ``r_end = (path_final, boundary)``; ``end_hess(.., lam_end, sigma)``.
+
+    :meth:`lagrangian` adds, on first use (fatrop's stage derivatives; IPOPT never needs them,
+    and ``interval_lag`` is as large as ``interval_hess``: compiling it with the others would
+    add that much again to every cache miss),
     ``interval_lag(.., lam_r, sigma) -> (grad, hess_nz)``: the gradient (dense, in ``v``) and
     the Hessian of the same Lagrangian from one graph (the Hessian's reverse sweep forms the
-    gradient anyway; one CSE over both), for fatrop's reverse derivatives.
-    End functions take ``(x0, xf, u_last, tf, p)``: ``end_jac -> (mayer, mayer_grad_nz,
-    r_end, jac_nz)`` with ``r_end = (path_final, boundary)``; ``end_hess(.., lam_end, sigma)``;
-    ``end_lag(.., lam_end, sigma) -> (grad, hess_nz)`` (dense gradient in ``e``).
+    gradient anyway; one CSE over both), and ``end_lag(.., lam_end, sigma) -> (grad, hess_nz)``
+    (dense gradient in ``e``).
 
     Attributes
     ----------
@@ -126,17 +130,13 @@ class LocalDerivatives:
                             end_io, ["mayer", "mayer_grad", "r", "jac"]),
                 ca.Function(f"{tag}_end_hess", end_args + [lam_end, sigma], [cse(_nonzeros(He))],
                             end_io + ["lam", "sigma"], ["hess"]),
-                ca.Function(f"{tag}_interval_lag", args + [lam, sigma], cse_all([G, _nonzeros(H)]),
-                            io + ["lam", "sigma"], ["grad", "hess"]),
-                ca.Function(f"{tag}_end_lag", end_args + [lam_end, sigma], cse_all([Ge_lag, _nonzeros(He)]),
-                            end_io + ["lam", "sigma"], ["grad", "hess"]),
             ]
             if self.has_quad:
                 fs.append(ca.Function(f"{tag}_interval_grad", args, [cse(quad), cse(_nonzeros(Gq))],
                                       io, ["q", "grad"]))
             return fs
 
-        keys = ["interval", "interval_jac", "interval_hess", "end_jac", "end_hess", "interval_lag", "end_lag"]
+        keys = ["interval", "interval_jac", "interval_hess", "end_jac", "end_hess"]
         keys += ["interval_grad"] if self.has_quad else []
         self.compiled = False
         functions = None
@@ -156,6 +156,33 @@ class LocalDerivatives:
             functions = {k: f for k, f in zip(keys, build())}
         self.functions = functions
         self.kernel = functions["interval"] if self.compiled else kernel
+
+        def build_lagrangian():
+            return [ca.Function(f"{tag}_interval_lag", args + [lam, sigma], cse_all([G, _nonzeros(H)]),
+                                io + ["lam", "sigma"], ["grad", "hess"]),
+                    ca.Function(f"{tag}_end_lag", end_args + [lam_end, sigma], cse_all([Ge_lag, _nonzeros(He)]),
+                                end_io + ["lam", "sigma"], ["grad", "hess"])]
+
+        self._build_lagrangian, self._fingerprint, self._tag = build_lagrangian, fingerprint, tag
+        self._lagrangian = None
+
+    def lagrangian(self) -> Dict[str, ca.Function]:
+        """``{"interval_lag", "end_lag"}`` (built, and compiled when this object is, on first use;
+        the compiled pair is its own library in the disk cache)."""
+        if self._lagrangian is None:
+            keys, functions = ["interval_lag", "end_lag"], None
+            if self.compiled:
+                try:
+                    loaded = codegen.compile_functions(self._fingerprint + "\nlagrangian", self._build_lagrangian,
+                                                       [f"{self._tag}_{k}" for k in keys])
+                    functions = {k: loaded[f"{self._tag}_{k}"] for k in keys}
+                except codegen.CompileError as err:
+                    import warnings
+
+                    warnings.warn(f"compiled Lagrangian kernels unavailable, using pure CasADi: {err}",
+                                  stacklevel=2)
+            self._lagrangian = functions or dict(zip(keys, self._build_lagrangian()))
+        return self._lagrangian
 
 
 def local_derivatives(transcription, compile: bool = False) -> LocalDerivatives:

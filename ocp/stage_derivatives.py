@@ -385,7 +385,7 @@ class StageDerivatives:
 
     def _build(self, stage, tr, n, nw, ng, X, TF, U, Z, tf_end):
         pr, loc = tr.problem, tr.local
-        F = loc.functions
+        F = {**loc.functions, **loc.lagrangian()}
         w, p = ca.MX.sym("x", nw), ca.MX.sym("p", pr.n_p)
         sigma, lam = ca.MX.sym("sigma"), ca.MX.sym("lam", ng)
         pick = lambda idx: ca.reshape(w[np.asarray(idx).ravel(order="F").tolist()], *idx.shape) \

@@ -203,7 +203,7 @@ def test_interval_and_end_lagrangian_functions_equal_casadi_ad_of_the_kernel(met
     term's Lagrangian, from one graph) against CasADi's MX AD of the kernel and the end terms."""
     pr = _nonlinear_free_time_problem()
     tr = ocp.make_transcription(pr, method, 4, substeps=2, compile=compile)
-    loc, F, rng = tr.local, tr.local.functions, np.random.default_rng(5)
+    loc, F, rng = tr.local, tr.local.lagrangian(), np.random.default_rng(5)
     kernel = tr.kernel
     sym = [ca.MX.sym(kernel.name_in(i), kernel.sparsity_in(i)) for i in range(kernel.n_in())]
     x, x_next, u, h, p, z = sym

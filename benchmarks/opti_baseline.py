@@ -7,6 +7,14 @@ no expansion, no code generation, default Opti/IPOPT settings plus the options p
 It reads the problem data (dynamics, bounds, p, objective) from an :class:`ocp.OCP`, so both
 sides solve the same problem, and samples the initial guess from the same :class:`ocp.Guess`
 at the same points as the project (nodes, interval midpoints, collocation points).
+
+Run: python benchmarks/opti_baseline.py [--problem transfer-circle] [--method multiple-shooting]
+     [--intervals 100] [--substeps 1] [--repeats 3]
+
+solves the named problem (its problem file's guess) with Opti, the engine with IPOPT and the
+engine with fatrop (compiled kernels), interleaved, and prints the medians of process CPU time
+(the machine may be shared): per solve (build + solve) and per iteration (the NLP solver's
+``t_proc_total`` over its iterations), and Opti's over each side's (per iteration and per solve).
 """
 from __future__ import annotations
 
@@ -46,7 +54,7 @@ def solve_opti(problem, method="multiple-shooting", intervals=50, guess=None, su
         but IPOPT's own wall time), ``solve_seconds`` (IPOPT ``t_wall_total``), ``wall_seconds``.
     """
     pr, N = problem, int(intervals)
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     guess = linear_guess(pr) if guess is None else guess
     f, L, path = pr.dynamics, pr.lagrange, pr.path
     opti = ca.Opti()
@@ -122,9 +130,66 @@ def solve_opti(problem, method="multiple-shooting", intervals=50, guess=None, su
         reason = (str(err).strip().splitlines() or [""])[0]
         objective, stats = float("nan"), {"return_status": f"exception: {type(err).__name__}: {reason}"}
     wall = time.perf_counter() - start
+    cpu = time.process_time() - cpu_start
     solve = float(stats.get("t_wall_total", np.nan))
     status = str(stats.get("return_status", ""))
     return {"objective": objective, "iterations": int(stats.get("iter_count", 0)),
             "status": status, "success": bool(stats.get("success", False)),
             "build_seconds": wall - solve, "solve_seconds": solve, "wall_seconds": wall,
-            "eval_seconds": sum(float(v) for k, v in stats.items() if k.startswith("t_wall_nlp_"))}
+            "eval_seconds": sum(float(v) for k, v in stats.items() if k.startswith("t_wall_nlp_")),
+            "cpu_seconds": cpu, "solve_cpu_seconds": float(stats.get("t_proc_total", np.nan))}
+
+
+def main(argv=None) -> int:
+    import argparse
+    import statistics
+
+    from fluid_ocp import ocp
+    from fluid_ocp.problems import load_problem
+    from fluid_ocp.problems.build import build
+
+    ap = argparse.ArgumentParser(prog="python benchmarks/opti_baseline.py",
+                                 description="Opti against the engine (IPOPT, fatrop) on one problem: "
+                                 "CPU per solve and per iteration, and the ratios.")
+    ap.add_argument("--problem", default="transfer-circle")
+    ap.add_argument("--method", default="multiple-shooting", choices=("multiple-shooting", "collocation"))
+    ap.add_argument("--intervals", type=int, default=100)
+    ap.add_argument("--substeps", type=int, default=1, help="RK4 steps per interval (both sides)")
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args(argv)
+    spec = load_problem(args.problem)
+    built = build(spec)
+    sv = spec.solver
+    ipopt = {"max_iter": sv["max_iter"]}
+    runs = {"opti": [], "ipopt": [], "fatrop": []}
+    for _ in range(args.repeats):                  # interleaved
+        r = solve_opti(built.problem, args.method, args.intervals, guess=built.guess, substeps=args.substeps,
+                       degree=sv["degree"], scheme=sv["scheme"], ipopt=ipopt)
+        runs["opti"].append((r["objective"], r["iterations"], r["cpu_seconds"], r["solve_cpu_seconds"], r["status"]))
+        for nlp in ("ipopt", "fatrop"):
+            cpu = time.process_time()
+            tr = ocp.make_transcription(built.problem, args.method, args.intervals, degree=sv["degree"],
+                                        scheme=sv["scheme"], substeps=args.substeps, compile=True)
+            sol = tr.solve(built.guess, ipopt=ipopt, verify=False, nlp=nlp)
+            cpu = time.process_time() - cpu
+            runs[nlp].append((sol.objective, sol.stats["iterations"], cpu,
+                              float(sol.stats["t_proc"]["t_proc_total"]), sol.status))
+    print(f"{args.problem} {args.method} N={args.intervals} substeps={args.substeps}; CPU, medians of {args.repeats}")
+    med = {}
+    for side, rows in runs.items():
+        f, it, _, _, status = rows[0]
+        total = statistics.median(r[2] for r in rows)
+        per_it = statistics.median(1e3 * r[3] / max(r[1], 1) for r in rows)
+        med[side] = (total, per_it)
+        print(f"  {side:<7} f={f:.8f} ({status}) {it:4d} it  solve+build {total:8.3f} s  {per_it:8.3f} ms/it")
+    for side in ("ipopt", "fatrop"):
+        same = abs(runs[side][0][0] - runs["opti"][0][0]) <= 1e-6 * abs(runs["opti"][0][0])
+        print(f"  Opti / {side:<7} per iteration {med['opti'][1] / med[side][1]:6.1f}x   per solve "
+              f"{med['opti'][0] / med[side][0]:6.1f}x   ({'same optimum' if same else 'different local optimum'})")
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main())

@@ -40,3 +40,11 @@ def test_rockit_baseline_reaches_the_project_optimum():
                                         substeps=built.spec.solver["substeps"], ipopt={"max_iter": 3000})
     assert base["success"]
     assert abs(base["objective"] - mine.objective) <= 1e-6 * max(1.0, abs(mine.objective))
+
+
+def test_opti_baseline_command_prints_both_ratios(capsys):
+    """``python benchmarks/opti_baseline.py``: Opti, IPOPT and fatrop on one problem, Opti's
+    per-iteration and per-solve ratios over each NLP solver."""
+    assert opti_baseline.main(["--intervals", "6", "--repeats", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "Opti / ipopt" in out and "Opti / fatrop" in out and out.count("per iteration") == 2

@@ -56,6 +56,14 @@ class LocalDerivatives:
     End functions take ``(x0, xf, u_last, tf, p)``: ``end_jac -> (mayer, mayer_grad_nz,
     r_end, jac_nz)`` with ``r_end = (path_final, boundary)``; ``end_hess(.., lam_end, sigma)``.
 
+    :meth:`lagrangian` adds, on first use (fatrop's stage derivatives; IPOPT never needs them,
+    and ``interval_lag`` is as large as ``interval_hess``: compiling it with the others would
+    add that much again to every cache miss),
+    ``interval_lag(.., lam_r, sigma) -> (grad, hess_nz)``: the gradient (dense, in ``v``) and
+    the Hessian of the same Lagrangian from one graph (the Hessian's reverse sweep forms the
+    gradient anyway; one CSE over both), and ``end_lag(.., lam_end, sigma) -> (grad, hess_nz)``
+    (dense gradient in ``e``).
+
     Attributes
     ----------
     functions : dict
@@ -82,7 +90,8 @@ class LocalDerivatives:
         self.has_quad = not ca.SX(quad).is_zero()
         J = ca.jacobian(r, v)
         L = ca.dot(lam, r) + (sigma * quad if self.has_quad else 0)
-        H = ca.triu(ca.hessian(L, v)[0])
+        H_full, G = ca.hessian(L, v)
+        H, G = ca.triu(H_full), ca.densify(G)
         Gq = ca.jacobian(quad, v)
         self.n_r, self.n_v = r.shape[0], v.shape[0]
         self.jac, self.hess, self.grad = _triplets(J), _triplets(H), _triplets(Gq)[1]
@@ -97,7 +106,8 @@ class LocalDerivatives:
                            pr.boundary(x0, xf, tf, p))
         lam_end = ca.SX.sym("lam_end", r_end.shape[0])
         Je, Ge = ca.jacobian(r_end, e), ca.jacobian(mayer, e)
-        He = ca.triu(ca.hessian(ca.dot(lam_end, r_end) + sigma * mayer, e)[0])
+        He_full, Ge_lag = ca.hessian(ca.dot(lam_end, r_end) + sigma * mayer, e)
+        He, Ge_lag = ca.triu(He_full), ca.densify(Ge_lag)
         self.n_end = r_end.shape[0]
         self.end_jac, self.end_hess, self.end_grad = _triplets(Je), _triplets(He), _triplets(Ge)[1]
 
@@ -106,6 +116,7 @@ class LocalDerivatives:
         io = ["x", "x_next", "u", "h", "p", "z"]
         end_io = ["x0", "xf", "u_last", "tf", "p"]
         cse = ca.cse if compile else (lambda e: e)   # CSE costs ~0.4 s; worth it once compiled
+        cse_all = ca.cse if compile else (lambda es: es)  # one CSE over several outputs
 
         def build():
             fs = [
@@ -145,6 +156,33 @@ class LocalDerivatives:
             functions = {k: f for k, f in zip(keys, build())}
         self.functions = functions
         self.kernel = functions["interval"] if self.compiled else kernel
+
+        def build_lagrangian():
+            return [ca.Function(f"{tag}_interval_lag", args + [lam, sigma], cse_all([G, _nonzeros(H)]),
+                                io + ["lam", "sigma"], ["grad", "hess"]),
+                    ca.Function(f"{tag}_end_lag", end_args + [lam_end, sigma], cse_all([Ge_lag, _nonzeros(He)]),
+                                end_io + ["lam", "sigma"], ["grad", "hess"])]
+
+        self._build_lagrangian, self._fingerprint, self._tag = build_lagrangian, fingerprint, tag
+        self._lagrangian = None
+
+    def lagrangian(self) -> Dict[str, ca.Function]:
+        """``{"interval_lag", "end_lag"}`` (built, and compiled when this object is, on first use;
+        the compiled pair is its own library in the disk cache)."""
+        if self._lagrangian is None:
+            keys, functions = ["interval_lag", "end_lag"], None
+            if self.compiled:
+                try:
+                    loaded = codegen.compile_functions(self._fingerprint + "\nlagrangian", self._build_lagrangian,
+                                                       [f"{self._tag}_{k}" for k in keys])
+                    functions = {k: loaded[f"{self._tag}_{k}"] for k in keys}
+                except codegen.CompileError as err:
+                    import warnings
+
+                    warnings.warn(f"compiled Lagrangian kernels unavailable, using pure CasADi: {err}",
+                                  stacklevel=2)
+            self._lagrangian = functions or dict(zip(keys, self._build_lagrangian()))
+        return self._lagrangian
 
 
 def local_derivatives(transcription, compile: bool = False) -> LocalDerivatives:

@@ -369,8 +369,9 @@ def from_solution(solution, multipliers: bool = True) -> Guess:
     multipliers : bool
         Keep the multipliers (an IPOPT warm start, :data:`ocp.transcription.WARM_START`, when
         the grid is the same), also for continuation in a parameter: on the 21-point Gamma
-        sweep of transfer-circle the neighbour's primal-dual point takes 14.8 iterations per
-        point, its primal point alone (False: IPOPT starts its barrier afresh) 30.6.
+        sweep of transfer-circle the neighbour's primal-dual point takes 23.6 iterations per
+        point (``python benchmarks/fatrop_split.py --intervals --sweep 21``); False: IPOPT
+        starts its barrier afresh from the primal point.
     """
     lam_x, lam_g = (solution.lam_x, solution.lam_g) if multipliers else (None, None)
     return Guess(solution.state, solution.control, float(solution.tf), solution.w,

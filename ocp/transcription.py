@@ -71,8 +71,9 @@ LINEAR_SOLVER = {"mumps_permuting_scaling": 0}
 #: set is not this problem's, and a fixed tiny barrier (mu_init 1e-9, pushes 1e-9, the former
 #: setting) makes the interior point crawl along the bounds where it changes. On the 21-point
 #: Gamma sweep of transfer-circle (N = 50, one RK4 step, each point from the previous solution,
-#: ``python benchmarks/fatrop_split.py --intervals --sweep 21``): 14.8 iterations per warm point
-#: (median 11.5) against 19.4 (median 12) before and 30.6 from the primal point alone.
+#: ``python benchmarks/fatrop_split.py --intervals --sweep 21``): 23.6 iterations per warm point
+#: (median 18) today; an earlier session recorded 14.8 against 19.4 with the former setting and
+#: 30.6 from the primal point alone, which no longer reproduces (23.4 at f072cde).
 WARM_START = {
     "warm_start_init_point": "yes",
     "warm_start_bound_push": 1e-6,

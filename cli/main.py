@@ -239,7 +239,10 @@ def how_sure(ms: dict) -> str:
     line = (f"{ms['starts']} starts: local optima from {s['min']:.6g} to {s['max']:.6g}"
             if math.isfinite(s["min"]) else f"{ms['starts']} starts: none succeeded")
     if "optima" in ms:
-        line = (f"{ms['starts']} starts in {ms['seconds']['total']:.1f}s ({ms['jobs']} jobs, N = "
+        hops = ms.get("hops") or []
+        tried = sum(int(h["accepted"].split("/")[1]) for h in hops if "/" in h.get("accepted", ""))
+        hopped = f" and {tried} hops from {len(hops)} of their optima" if hops else ""
+        line = (f"{ms['starts']} starts{hopped} in {ms['seconds']['total']:.1f}s ({ms['jobs']} jobs, N = "
                 f"{ms['intervals']}): {len(ms['optima'])} distinct optima, {ms['reached_best']} "
                 f"reached the best within 1e-4" + ("" if ms["confirmed"] else " (unconfirmed)"))
     return line

@@ -327,7 +327,8 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
            max_starts: int = 1000, budget: Optional[float] = None, jobs: int = 1, polish: int = 2,
            tol: float = 1e-6, max_passes: int = 4, switches: Optional[float] = None,
            rel: float = SAME_OPTIMUM, screen_options: Optional[dict] = None,
-           hops: int = 0, hop_heads: int = 4, seed: int = 0,
+           hops: int = 0, hop_heads: int = 4, seed: int = 0, finish: Optional[int] = None,
+           first_passes: int = 3,
            progress: Optional[Callable[[int, int, float], None]] = None, **options) -> Solution:
     """Screen many starts on `mesh`, then polish the best few distinct optima by refinement.
 
@@ -358,6 +359,11 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
         integrator and compiled kernels: the screen only ranks basins; the polish and the
         result use `options`). Compiled kernels (``compile`` in either) are built once here,
         before the workers start, so that they load the library instead of compiling it each.
+    finish, first_passes : int
+        A polish in two stages: the `polish` candidates get `first_passes` refinement passes,
+        then only the `finish` lowest of them the remaining ``max_passes - first_passes``
+        (the later passes, on the finest meshes, cost the most and rarely reorder the
+        candidates). None: every candidate gets `max_passes`.
     hops, hop_heads, seed : int
         Basin hopping between the screen and the polish: from each of the `hop_heads` lowest
         distinct screened optima, `hops` perturbations on the screen's grid, each kept when
@@ -410,9 +416,22 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
         values = np.array([r.objective if r.success else np.nan for r in runs])
         groups = cluster(values, rel)
         heads = [g[0] for g in groups[:polish]] or [0]
-        refine_options = dict(tol=tol, max_passes=max_passes, switches=switches)
+        staged = finish is not None and max_passes > first_passes and len(heads) > finish
+        refine_options = dict(tol=tol, max_passes=first_passes if staged else max_passes, switches=switches)
         polished = pool.map_within(_polish_task, [(i, runs[i], Mesh(runs[i].fractions) if runs[i].fractions else mesh,
                                                    refine_options) for i in heads], None, len(heads), jobs)
+        if staged:
+            pv = np.array([r.objective if r.success else np.nan for r in polished])
+            best = [j for j in np.argsort(pv, kind="stable") if np.isfinite(pv[j])][:finish]
+            # the first pass of the rest re-solves the candidate's own mesh (warm, a few
+            # iterations) before splitting it: the passes of stage 1's mesh are not repeated
+            rest = dict(refine_options, max_passes=max_passes - first_passes + 1)
+            more = pool.map_within(_polish_task, [(heads[j], polished[j], Mesh(polished[j].fractions), rest)
+                                                  for j in best], None, len(best), jobs)
+            for j, run in zip(best, more):
+                run.history = (polished[j].history or []) + (run.history or [])[1:]
+                run.seconds += polished[j].seconds
+                polished[j] = run
     finally:
         pool.close()
     t_polish = time.monotonic() - t0 - t_screen - t_hop

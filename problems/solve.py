@@ -34,7 +34,9 @@ BOX_PASSES = 3           # at most this many re-solves to keep a hold in its box
 BOTH = ("multiple-shooting", "collocation")
 GAIT_RESOLUTION = 4        # screening intervals per period of the best gait
 MAX_SCREEN_INTERVALS = 200
-POLISH = 2                 # distinct optima refined after the screen
+POLISH = 4                 # distinct optima refined after the screen (and the hops) ...
+POLISH_FINISH = 2          # ... the lowest 2 of them after POLISH_FIRST passes to the end
+POLISH_FIRST = 3
 POLISH_SWITCHES = 0.25     # the polish also refines around bang-bang switches (ocp.refine)
 POLISH_PASSES = 6          # refinement passes of the polish (the reference search's setting)
 # the screen only ranks basins: one RK4 step per interval and compiled kernels (the polish and
@@ -44,8 +46,9 @@ SCREEN_SUBSTEPS = 1
 # basin hopping from the HOP_HEADS lowest screened optima, HOPS perturbations each
 # (ocp.multistart.search): on transfer-circle 30 hops from the best of 60 screened starts
 # went 4.70756 -> 4.70162 on the screen's grid, below the best of 1000 fresh starts (4.7035)
-HOPS = 30
-HOP_HEADS = 4
+HOPS = 15                  # per head on a screen of HOP_GRID intervals, fewer on finer ones
+HOP_GRID = 50              # (a hop's cost grows with N: transfer-slender at Gamma = 0 screens
+HOP_HEADS = 4              #  on N = 163, where 15 hops from each of 2 optima took 3.2 s)
 
 
 @dataclass(repr=False)
@@ -160,8 +163,10 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
         screen = {"substeps": min(SCREEN_SUBSTEPS, sv["substeps"])}
         sol = search(lambda: built.problem, start_sequence(built), method=method, mesh=intervals,
                      min_starts=starts, budget=budget, jobs=jobs, polish=POLISH, progress=progress,
-                     max_passes=POLISH_PASSES, screen_options=screen, hops=HOPS,
-                     hop_heads=HOP_HEADS, seed=sv["seed"],
+                     max_passes=POLISH_PASSES, screen_options=screen,
+                     hops=max(4, round(HOPS * min(1.0, HOP_GRID / intervals))),
+                     hop_heads=HOP_HEADS, seed=sv["seed"], finish=POLISH_FINISH,
+                     first_passes=POLISH_FIRST,
                      switches=POLISH_SWITCHES if switches is None else switches, **searching)
         sol.multistart["grid"] = why
     elif starts > 1 or len(methods) > 1 or seeds:

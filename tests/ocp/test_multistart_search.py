@@ -96,3 +96,22 @@ def test_the_screen_uses_its_own_options_and_the_result_the_problems(jobs):
     assert screened == pytest.approx(_rk4_end(8), abs=1e-7)
     assert abs(_rk4_end(8) - _rk4_end(32)) > 40 * 1e-7                # 5e-6: visible
     assert abs(sol.objective - (1 + np.e)) < abs(screened - (1 + np.e)) / 100
+
+
+def _two_basins_drifting() -> OCP:
+    """two_basins with x' = u + 0.1 x^2: RK4 is no longer exact, so every refinement pass splits."""
+    x, u, p = ca.SX.sym("x"), ca.SX.sym("u"), ca.SX.sym("p", 0)
+    x0, xf, tf = ca.SX.sym("x0"), ca.SX.sym("xf"), ca.SX.sym("tf")
+    phi = ca.Function("phi", [x0, xf, tf, p], [(xf**2 - 1) ** 2 + 0.3 * xf])
+    return OCP(ca.Function("f", [x, u, p], [u + 0.1 * x**2]), 1.0, u_lb=-2.0, u_ub=2.0,
+               x0_lb=[0.0], x0_ub=[0.0], mayer=phi, name="two-basins-drifting")
+
+
+@pytest.mark.parametrize("finish, intervals", [(1, [8, 32]), (None, [32, 32])])
+def test_a_staged_polish_finishes_only_the_lowest_candidates(finish, intervals):
+    sol = search(_two_basins_drifting, Starts([1.5, -1.0]), mesh=8, min_starts=2, polish=2, finish=finish,
+                 first_passes=1, max_passes=3, tol=1e-14, verify=False)
+    ms = sol.multistart
+    assert sorted(p["intervals"] for p in ms["polished"]) == intervals     # 8 -> 16 -> 32
+    assert len(sol.history) == (1 + 2 if finish else 3)
+    assert sol.objective < 0                                             # the lower basin

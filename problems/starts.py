@@ -28,6 +28,12 @@ NEAR = 2.0                # diverse_order: plans up to NEAR x the shortest horiz
 # a start's simulation: fixed RK4 steps (ocp.guess.simulate_guess(steps=...)), STEPS_PER_PERIOD
 # per gait period, at least MIN_STEPS and at most MAX_STEPS (a start is a start: DOP853 spent
 # up to 3.8 s on one fast gait of transfer-circle, the fixed steps 0.02 s)
+# seeded starts: horizons SEEDED_HORIZON x the plans' estimate x exp(U(-0.4, 0.9)); the
+# estimate (turn, then swim with one gait) is 1.7-2x the optima found, and the seeded starts
+# land closer with shorter horizons: median screened objective of 100 seeded starts (N = 50),
+# factor 1 -> 0.5: transfer-circle 7.76 -> 5.32, transfer-slider 9.23 -> 6.77, transfer-gamma0
+# 15.3 -> 10.2 (0.35: 5.23, 6.76, 9.35)
+SEEDED_HORIZON = 0.4
 STEPS_PER_PERIOD = 16
 MIN_STEPS = 400
 MAX_STEPS = 4000
@@ -225,7 +231,7 @@ class StartSequence:
                                         x0=x0, steps=MIN_STEPS)
 
     def _seeded_tf(self, rng, lo, hi) -> float:
-        return float(np.clip(self.horizon * math.exp(rng.uniform(-0.4, 0.9)), lo, hi))
+        return float(np.clip(SEEDED_HORIZON * self.horizon * math.exp(rng.uniform(-0.4, 0.9)), lo, hi))
 
     def _seeded(self, rng):
         """Constant s' in {+-1, +-2} sdot_max / 2 and Omega in {0, +-Omega_max / 2} with noise

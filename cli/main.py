@@ -240,7 +240,7 @@ def how_sure(ms: dict) -> str:
             if math.isfinite(s["min"]) else f"{ms['starts']} starts: none succeeded")
     if "optima" in ms:
         hops = ms.get("hops") or []
-        tried = sum(int(h["accepted"].split("/")[1]) for h in hops if "/" in h.get("accepted", ""))
+        tried = sum(int(h["tries"]) for h in hops)
         hopped = f" and {tried} hops from {len(hops)} of their optima" if hops else ""
         line = (f"{ms['starts']} starts{hopped} in {ms['seconds']['total']:.1f}s ({ms['jobs']} jobs, N = "
                 f"{ms['intervals']}): {len(ms['optima'])} distinct optima, {ms['reached_best']} "

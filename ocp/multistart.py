@@ -128,6 +128,7 @@ class Run:
     fractions: Optional[tuple] = None
     message: str = ""
     history: Optional[list] = None
+    hops_accepted: int = 0
 
     def guess(self) -> Guess:
         """A warm start (primal point and multipliers) on the run's grid; ZOH/linear elsewhere."""
@@ -150,18 +151,18 @@ def _init_worker(make_problem, make_start, method, options, screen_options=None)
                  screen_options={**options, **(screen_options or {})}, transcriptions={})
 
 
-def _transcription(mesh, phase: str = "screen"):
-    """The cached transcription of `mesh` with the options of `phase` ("screen" or "polish")."""
+def _transcription(mesh):
+    """The cached screen transcription of `mesh` (the screen's options; the polish builds its
+    own through :func:`ocp.refine.refine`)."""
     from .mesh import Mesh
     from .registry import make_transcription, split_options
 
     mesh = Mesh.coerce(mesh)
     cache = _WORK["transcriptions"]
-    key = (phase, mesh.fractions)
-    if key not in cache:
-        build, _ = split_options(_WORK["screen_options" if phase == "screen" else "options"])
-        cache[key] = make_transcription(_WORK["problem"], _WORK["method"], mesh, **build)
-    return cache[key]
+    if mesh.fractions not in cache:
+        build, _ = split_options(_WORK["screen_options"])
+        cache[mesh.fractions] = make_transcription(_WORK["problem"], _WORK["method"], mesh, **build)
+    return cache[mesh.fractions]
 
 
 def _as_run(index: int, sol: Solution, seconds: float) -> Run:
@@ -200,7 +201,7 @@ def _hop_task(index: int, screened: Run, mesh, hops: int, seed: int) -> Run:
     keep the result when it is lower. The local optima of a transfer come in families (the
     same strokes, shifted or stretched), so a lower one is often a perturbation away where no
     fresh start reaches it. Deterministic: the perturbations depend on (`seed`, `index`) only.
-    The returned run carries ``message = "hops: <accepted>/<hops>"``.
+    The returned run is the incumbent, with ``hops_accepted`` set.
     """
     import time
 
@@ -222,7 +223,7 @@ def _hop_task(index: int, screened: Run, mesh, hops: int, seed: int) -> Run:
                 1.0, abs(incumbent.objective)):
             incumbent, accepted = _as_run(index, sol, 0.0), accepted + 1
     incumbent.seconds = time.perf_counter() - start
-    incumbent.message = f"hops: {accepted}/{hops}"
+    incumbent.hops_accepted = accepted
     return incumbent
 
 
@@ -381,8 +382,8 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
         ``optima`` (distinct optima of the screen and the hops, lowest first: ``objective``
         and ``count``), ``reached_best`` (screened starts and hops in the optimum that
         polished best), ``confirmed`` (more than one reached it), ``best`` (its lowest
-        member: a start, or hop j as ``starts + j``), ``hops`` (per hop: the screened start
-        it left, its end, and the perturbations accepted), ``polished``,
+        member: a start, or hop j as ``starts + j``), ``hops`` (per hopping head: the screened
+        start it left, its end, the perturbations tried and accepted), ``polished``,
         ``intervals``, ``seconds`` {screen, polish, total}, ``jobs``, ``budget`` and ``spread``.
     """
     import time
@@ -429,9 +430,10 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
             more = pool.map_within(_polish_task, [(heads[j], polished[j], Mesh(polished[j].fractions), rest)
                                                   for j in best], None, len(best), jobs)
             for j, run in zip(best, more):
-                run.history = (polished[j].history or []) + (run.history or [])[1:]
-                run.seconds += polished[j].seconds
-                polished[j] = run
+                if run.success:          # a failed continuation keeps the candidate's stage 1
+                    run.history = (polished[j].history or []) + (run.history or [])[1:]
+                    run.seconds += polished[j].seconds
+                    polished[j] = run
     finally:
         pool.close()
     t_polish = time.monotonic() - t0 - t_screen - t_hop
@@ -460,7 +462,7 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
         "confirmed": len(best_group) > 1,
         "best": int(heads[k]),
         "hops": [{"from": int(i), "screened": float(values[i]), "objective": float(r.objective),
-                  "accepted": r.message} for i, r in zip(hop_from, hopped)],
+                  "tries": int(hops), "accepted": r.hops_accepted} for i, r in zip(hop_from, hopped)],
         "polished": [{"start": int(i), "objective": float(r.objective), "status": r.status,
                       "intervals": r.intervals} for i, r in zip(heads, polished)],
         "intervals": Mesh.coerce(mesh).intervals,

@@ -8,7 +8,7 @@ def _record(**extra):
 
 
 def test_the_line_counts_starts_hops_optima_and_says_unconfirmed():
-    line = how_sure(_record(hops=[{"accepted": "hops: 2/30"}, {"accepted": "hops: 0/30"}]))
+    line = how_sure(_record(hops=[{"tries": 30, "accepted": 2}, {"tries": 30, "accepted": 0}]))
     assert line == ("10 starts and 60 hops from 2 of their optima in 3.2s (2 jobs, N = 50): "
                     "3 distinct optima, 1 reached the best within 1e-4 (unconfirmed)")
 

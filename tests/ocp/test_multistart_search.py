@@ -115,3 +115,31 @@ def test_a_staged_polish_finishes_only_the_lowest_candidates(finish, intervals):
     assert sorted(p["intervals"] for p in ms["polished"]) == intervals     # 8 -> 16 -> 32
     assert len(sol.history) == (1 + 2 if finish else 3)
     assert sol.objective < 0                                             # the lower basin
+
+
+def _ripples() -> OCP:
+    """x' = u, |u| <= 2, x(0) = 0, tf = 1; minimize cos(6 x(1)) + 0.5 (x(1) - 2)^2: local minima
+    about 1.05 apart in x(1); the lowest one near x(1) = 1.6."""
+    x, u, p = ca.SX.sym("x"), ca.SX.sym("u"), ca.SX.sym("p", 0)
+    x0, xf, tf = ca.SX.sym("x0"), ca.SX.sym("xf"), ca.SX.sym("tf")
+    phi = ca.Function("phi", [x0, xf, tf, p], [ca.cos(6 * xf) + 0.5 * (xf - 2) ** 2])
+    return OCP(ca.Function("f", [x, u, p], [u]), 1.0, u_lb=-2.0, u_ub=2.0, x0_lb=[0.0], x0_ub=[0.0],
+               mayer=phi, name="ripples")
+
+
+def _ripple_minimum(lo, hi):
+    from scipy.optimize import minimize_scalar
+    return minimize_scalar(lambda x: np.cos(6 * x) + 0.5 * (x - 2) ** 2, bounds=(lo, hi), method="bounded").fun
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_hops_reach_a_basin_no_start_reached(jobs):
+    # both starts end in the basin near x(1) = 0.5; perturbations of its optimum reach lower ones
+    kw = dict(mesh=8, min_starts=2, jobs=jobs, verify=False)
+    without = search(_ripples, Starts([0.5, 0.4]), **kw)
+    assert without.objective == pytest.approx(_ripple_minimum(0.2, 0.9), abs=1e-7)
+    sol = search(_ripples, Starts([0.5, 0.4]), hops=20, hop_heads=1, seed=3, **kw)
+    ms = sol.multistart
+    assert sol.objective == pytest.approx(_ripple_minimum(1.2, 1.9), abs=1e-7)   # the lowest
+    assert ms["best"] == ms["starts"]                       # hop 0: index starts + 0
+    assert ms["hops"][0]["tries"] == 20 and ms["hops"][0]["accepted"] >= 1

@@ -5,7 +5,8 @@ target, then swims with that gait for distance / speed. Every gait of the librar
 mirror image gives one plan; plans are ranked by their horizon, and the shortest horizon is
 the transfer-time estimate. The starts take the plans in a diversity-first order
 (:func:`diverse_order`: one plan of each gait family and sign variant before a second one).
-After the plans come seeded constant-control starts (random
+Spins (the rotor at its bound, the mass at a constant speed; closed curves only) come after the
+first SPIN_AFTER plans. After the plans come seeded constant-control starts (random
 levels of s' and Omega with per-interval noise and random horizons), an endless sequence so
 that a longer search budget simply runs more of them.
 """
@@ -34,6 +35,15 @@ NEAR = 2.0                # diverse_order: plans up to NEAR x the shortest horiz
 # factor 1 -> 0.5: transfer-circle 7.76 -> 5.32, transfer-slider 9.23 -> 6.77, transfer-gamma0
 # 15.3 -> 10.2 (0.35: 5.23, 6.76, 9.35)
 SEEDED_HORIZON = 0.4
+# spins (closed curves): the rotor at +-Omega_max and the mass at SPIN_SPEEDS x sdot_max, for
+# SPIN_HORIZONS x the estimate, after the first SPIN_AFTER plans. transfer-gamma0's best basin
+# (the rotor at its bound throughout, the mass on a singular arc) was reached by 2 of 1000
+# plans and seeded starts; of 48 spins (6 speeds, 2 rotor signs, 4 horizons) one reached it,
+# s' = 0.25 sdot_max, Omega = -Omega_max, 0.7 x the estimate; with these 8 the default solve
+# of transfer-gamma0 went from 8.04918 to 8.03287 (python benchmarks/optimality.py)
+SPIN_SPEEDS = (0.25, -0.25, 0.75, -0.75)
+SPIN_HORIZONS = (0.7,)
+SPIN_AFTER = 16
 STEPS_PER_PERIOD = 16
 MIN_STEPS = 400
 MAX_STEPS = 4000
@@ -205,28 +215,57 @@ class StartSequence:
         self.bounded = math.isfinite(spec.curve.s_max)
         self.stroke = gait_periods(spec)[1]
         self.seed, self.horizon = seed, horizon
+        # spins (a closed curve only): the rotor at its bound, the mass at a constant fraction
+        # of its top speed, for fractions of the estimated horizon
+        self.spins = [] if self.bounded else [
+            (c, om, f) for f in SPIN_HORIZONS for om in (1.0, -1.0) for c in SPIN_SPEEDS]
+
+    def _kind(self, i: int) -> tuple[str, int]:
+        """("line" | "plan" | "spin" | "seeded", index within its kind) of start i: the straight
+        line, SPIN_AFTER plans, the spins, the other plans, then seeded starts."""
+        if i == 0:
+            return "line", 0
+        i -= 1
+        head = min(SPIN_AFTER, len(self.plans))
+        if i < head:
+            return "plan", i
+        i -= head
+        if i < len(self.spins):
+            return "spin", i
+        i -= len(self.spins)
+        if i < len(self.plans) - head:
+            return "plan", head + i
+        return "seeded", i - (len(self.plans) - head)
 
     def describe(self, i: int) -> str:
-        if i == 0:
+        kind, i = self._kind(i)
+        if kind == "line":
             return f"straight line, horizon {self.horizon:.3g}"
-        i -= 1
-        if i < len(self.plans):
+        if kind == "spin":
+            c, om, f = self.spins[i]
+            return f"spin {i}: s' = {c:g} sdot_max, Omega = {om:g} Omega_max, horizon {f:g} x estimate"
+        if kind == "plan":
             pl = self.plans[i]
             return f"plan {i}: turn {pl.turn:.3g}, gait T={pl.gait.period:.3g}, {pl.periods:.3g} periods"
-        return f"seeded {i - len(self.plans)}"
+        return f"seeded {i}"
 
     def __call__(self, problem, i: int) -> ocp.Guess:
         x0 = _start_state(problem)
         lo, hi = problem.tf_bounds
-        if i == 0:            # measured: the best start of transfer-gamma0 (8.4506 vs 8.4287)
+        kind, i = self._kind(i)
+        if kind == "line":    # measured: the best start of transfer-gamma0 (8.4506 vs 8.4287)
             return ocp.guess.linear_guess(problem, tf=float(np.clip(self.horizon, lo, hi)))
-        i -= 1
-        if i < len(self.plans):
+        if kind == "spin":
+            c, om, f = self.spins[i]
+            u = np.array([c * self.sdot, om * self.Om])
+            return ocp.guess.simulate_guess(problem, lambda t: u, tf=float(np.clip(f * self.horizon, lo, hi)),
+                                            x0=x0, steps=MIN_STEPS)
+        if kind == "plan":
             pl = self.plans[i]
             tf = float(np.clip(pl.horizon, lo, hi))
             steps = min(MAX_STEPS, max(MIN_STEPS, math.ceil(STEPS_PER_PERIOD * tf / pl.gait.period)))
             return ocp.guess.simulate_guess(problem, pl.control, tf=tf, x0=x0, steps=steps)
-        rng = np.random.default_rng([self.seed, i])
+        rng = np.random.default_rng([self.seed, len(self.plans) + i])   # as before the spins
         return ocp.guess.simulate_guess(problem, self._seeded(rng), tf=self._seeded_tf(rng, lo, hi),
                                         x0=x0, steps=MIN_STEPS)
 

@@ -50,3 +50,36 @@ def test_a_family_alternates_its_sign_variants(rank):
 def test_a_plan_far_slower_than_the_shortest_comes_after_the_near_ones():
     order = diverse_order(_plans())
     assert order[-1].gait.period == 0.5
+
+
+def test_spins_follow_the_first_plans_on_a_closed_curve_and_keep_the_seeded_starts():
+    import numpy as np
+
+    from fluid_ocp.problems import load_problem
+    from fluid_ocp.problems.build import build, start_sequence
+    from fluid_ocp.problems.starts import SPIN_AFTER, StartSequence
+
+    built = build(load_problem("transfer-gamma0"))
+    seq = start_sequence(built)
+    b, n_plans, n_spins = built.spec.bounds, len(seq.plans), len(seq.spins)
+    assert n_spins == 8 and n_plans > SPIN_AFTER
+    assert seq.describe(SPIN_AFTER).startswith("plan") and seq.describe(SPIN_AFTER + 1).startswith("spin 0")
+    assert seq.describe(SPIN_AFTER + n_spins + 1).startswith(f"plan {SPIN_AFTER}:")
+    spin = seq(built.problem, SPIN_AFTER + 1)              # s' = 0.25 sdot_max, rotor at +Omega_max
+    assert spin.tf == pytest.approx(0.7 * seq.horizon)
+    assert np.allclose(spin.control(np.array([0.0, spin.tf / 2])), [[0.25 * b["sdot_max"], b["Omega_max"]]] * 2)
+    # the seeded starts are the same as without spins (their random stream depends on their number)
+    plain = StartSequence(list(built.plans), built.spec, built.spec.solver["seed"], built.problem.tf_initial)
+    plain.spins = []
+    first_seeded = 1 + n_plans + n_spins
+    assert seq.describe(first_seeded) == "seeded 0" == plain.describe(1 + n_plans)
+    a, c = seq(built.problem, first_seeded), plain(built.problem, 1 + n_plans)
+    assert a.tf == c.tf and np.array_equal(a.control(np.linspace(0, a.tf, 7)), c.control(np.linspace(0, c.tf, 7)))
+
+
+def test_a_bounded_curve_has_no_spins():
+    from fluid_ocp.problems import load_problem
+    from fluid_ocp.problems.build import build, start_sequence
+
+    seq = start_sequence(build(load_problem("transfer-slider")))
+    assert seq.spins == [] and seq.describe(len(seq.plans) + 1) == "seeded 0"

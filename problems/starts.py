@@ -29,6 +29,9 @@ NEAR = 2.0                # diverse_order: plans up to NEAR x the shortest horiz
 # a start's simulation: fixed RK4 steps (ocp.guess.simulate_guess(steps=...)), STEPS_PER_PERIOD
 # per gait period, at least MIN_STEPS and at most MAX_STEPS (a start is a start: DOP853 spent
 # up to 3.8 s on one fast gait of transfer-circle, the fixed steps 0.02 s)
+STEPS_PER_PERIOD = 16
+MIN_STEPS = 400
+MAX_STEPS = 4000
 # seeded starts: horizons SEEDED_HORIZON x the plans' estimate x exp(U(-0.4, 0.9)); the
 # estimate (turn, then swim with one gait) is 1.7-2x the optima found, and the seeded starts
 # land closer with shorter horizons: median screened objective of 100 seeded starts (N = 50),
@@ -44,9 +47,6 @@ SEEDED_HORIZON = 0.4
 SPIN_SPEEDS = (0.25, -0.25, 0.75, -0.75)
 SPIN_HORIZONS = (0.7,)
 SPIN_AFTER = 16
-STEPS_PER_PERIOD = 16
-MIN_STEPS = 400
-MAX_STEPS = 4000
 
 
 @dataclass(frozen=True)

@@ -40,8 +40,8 @@ POLISH_FIRST = 3
 POLISH_SWITCHES = 0.25     # the polish also refines around bang-bang switches (ocp.refine)
 POLISH_PASSES = 6          # refinement passes of the polish (the reference search's setting)
 # the screen only ranks basins: one RK4 step per interval and compiled kernels (the polish and
-# the result keep the problem's own settings). transfer-circle, 60 starts on 2 cores: 4.5 s wall
-# with these, 11.8 s for 30 starts with 4 steps, uncompiled (benchmarks/optimality.py)
+# the result keep the problem's own settings). Screening transfer-circle's first starts in 2
+# processes: 60 starts in 4.5 s wall with these, 30 starts in 11.8 s with 4 steps, uncompiled
 SCREEN_SUBSTEPS = 1
 # basin hopping from the HOP_HEADS lowest screened optima, HOPS perturbations each
 # (ocp.multistart.search): on transfer-circle 30 hops from the best of 60 screened starts
@@ -190,9 +190,9 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
 
 def search_compile(compile: bool | None) -> bool:
     """Whether a transfer's search compiles its kernels: yes unless `compile` is False or
-    ``$OCP_COMPILE`` says 0/false/no/off. Measured on transfer-circle (2 cores): the default
-    search screens 69-76 starts and ends in 8.3-10.2 s wall compiled (warm disk cache), 92
-    starts in 14.7 s with pure CasADi kernels in the polish."""
+    ``$OCP_COMPILE`` says 0/false/no/off. Measured on transfer-circle (2 cores, the 4 s screen
+    of the time, before the hops): 69-76 starts and 8.3-10.2 s wall compiled (warm disk cache),
+    92 starts and 14.7 s with pure CasADi kernels in the polish."""
     if compile is not None:
         return bool(compile)
     return os.environ.get("OCP_COMPILE", "").strip().lower() not in ("0", "false", "no", "off")

@@ -38,7 +38,7 @@ from .scaling import auto_scaling, scaled_problem
 from .solution import Solution, map_status, status_message
 from .verify import verify as verify_solution
 
-__all__ = ["Transcription", "DERIVATIVES", "NLP_SOLVERS", "default_compile"]
+__all__ = ["Transcription", "DERIVATIVES", "NLP_SOLVERS", "default_compile", "compile_setting"]
 
 #: How IPOPT's derivatives are formed: from the interval's own derivatives ("structured",
 #: see :mod:`ocp.derivatives`) or by CasADi's AD of the whole NLP ("casadi").
@@ -48,9 +48,16 @@ DERIVATIVES = ("structured", "casadi")
 NLP_SOLVERS = ("ipopt", "fatrop")
 
 
+def compile_setting() -> Optional[bool]:
+    """``$OCP_COMPILE``: True for 1/true/yes/on, False for 0/false/no/off, None when unset or
+    anything else (the caller's default)."""
+    value = os.environ.get("OCP_COMPILE", "").strip().lower()
+    return True if value in ("1", "true", "yes", "on") else False if value in ("0", "false", "no", "off") else None
+
+
 def default_compile() -> bool:
     """Compile kernels unless told otherwise? ``$OCP_COMPILE`` (1/yes/on), default off."""
-    return os.environ.get("OCP_COMPILE", "").strip().lower() in ("1", "true", "yes", "on")
+    return compile_setting() is True
 
 
 #: Defaults that keep IPOPT silent (overridden by ``verbose`` or user options).

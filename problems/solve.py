@@ -20,6 +20,7 @@ from fluid_ocp.models.reduced import LEVEL_SET, STATE
 from fluid_ocp.ocp.guess import Guess, from_solution
 from fluid_ocp.ocp.multistart import multistart, search
 from fluid_ocp.ocp.solution import format_summary, starts_text, status_text
+from fluid_ocp.ocp.transcription import compile_setting
 
 from .build import Built, build, gait_builders, start_sequence
 from .full_check import deviations
@@ -193,9 +194,7 @@ def search_compile(compile: bool | None) -> bool:
     ``$OCP_COMPILE`` says 0/false/no/off. Measured on transfer-circle (2 cores, the 4 s screen
     of the time, before the hops): 69-76 starts and 8.3-10.2 s wall compiled (warm disk cache),
     92 starts and 14.7 s with pure CasADi kernels in the polish."""
-    if compile is not None:
-        return bool(compile)
-    return os.environ.get("OCP_COMPILE", "").strip().lower() not in ("0", "false", "no", "off")
+    return bool(compile) if compile is not None else compile_setting() is not False
 
 
 def check_points(spec: ProblemSpec, method: str, degree: int) -> int:

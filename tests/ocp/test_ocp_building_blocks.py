@@ -205,3 +205,16 @@ def test_fixed_step_guess_is_classical_rk4():
     assert end[1] == pytest.approx(2.0, abs=1e-12)                      # t^2 / 2 at t = 2
     adaptive = simulate_guess(pr, lambda s: [1.0], tf=2.0)
     assert np.abs(g.state([0.5, 1.3]) - adaptive.state([0.5, 1.3])).max() < 2e-3   # linear between steps
+
+
+@pytest.mark.parametrize("value, setting", [("", None), ("1", True), (" Yes ", True), ("on", True),
+                                            ("0", False), ("off", False), ("NO", False), ("junk", None)])
+def test_ocp_compile_is_read_in_one_place(monkeypatch, value, setting):
+    from fluid_ocp.ocp.transcription import compile_setting, default_compile
+    from fluid_ocp.problems.solve import search_compile
+
+    monkeypatch.setenv("OCP_COMPILE", value)
+    assert compile_setting() is setting
+    assert default_compile() is (setting is True)                 # single solves: off unless on
+    assert search_compile(None) is (setting is not False)         # searches: on unless off
+    assert search_compile(False) is False and search_compile(True) is True

@@ -15,7 +15,9 @@ exponent of the per-iteration cost in N is printed per solver and part.
 
 ``--sweep K``: the K-point Gamma sweep in [-1, 1] of ``python benchmarks/suite.py`` (N = 50), each point
 started from the previous point's solution (IPOPT: warm start with multipliers; fatrop:
-primal point, small barrier), iterations per point. ``--sqp``: the same warm-started
+primal point, small barrier), iterations per point, and per point the active-set change from
+the previous point's optimum (bounded variables that moved between at-lower, inside and
+at-upper) with the mean iterations of the points that changed it little and much. ``--sqp``: the same warm-started
 points with CasADi's sqpmethod and the hpipm QP solver on the stage layout.
 ``--robustness S``: the S-start multistart set of each named problem (``--problems``) with
 each solver: starts converged and the optima reached.
@@ -37,6 +39,9 @@ from fluid_ocp.problems import load_problem  # noqa: E402
 from fluid_ocp.problems.build import build  # noqa: E402
 
 NLPS = ("ipopt", "fatrop")
+#: A sweep point whose optimum differs from its neighbour's in at most this many bound
+#: statuses counts as one whose active set changed little.
+CHANGES_FEW = 5
 
 
 def split(sol) -> dict:
@@ -82,13 +87,26 @@ def grid(problem, guess, intervals, repeats, fatrop_derivatives="structured"):
     return results
 
 
+def bound_status(w, lb, ub, rtol=1e-6):
+    """-1 at the lower bound, +1 at the upper, 0 inside (within rtol of the bounds' span)."""
+    tol = rtol * np.maximum(1.0, np.where(np.isfinite(ub - lb), ub - lb, 1.0))
+    return np.where(w - lb <= tol, -1, np.where(ub - w <= tol, 1, 0))
+
+
+def active_changes(tr, w_from, w_to) -> int:
+    """Bounded variables of `tr` whose :func:`bound_status` differs between two points."""
+    bounded = (np.isfinite(tr.lbw) | np.isfinite(tr.ubw)) & (tr.lbw < tr.ubw)
+    a, b = (bound_status(w, tr.lbw, tr.ubw)[bounded] for w in (w_from, w_to))
+    return int(np.count_nonzero(a != b))
+
+
 def sweep(points, sqp=False):
     gammas = np.linspace(-1.0, 1.0, points)
     print(f"\nGamma sweep, {points} points in [-1, 1], transfer-circle ms N=50, 1 RK4 step, "
           "each point from the previous solution:")
     kinds = list(NLPS) + (["sqp-hpipm"] if sqp else [])
     for kind in kinds:
-        guess, iters, statuses, cpu, objectives = None, [], [], [], []
+        guess, iters, statuses, cpu, objectives, changes = None, [], [], [], [], []
         for g in gammas:
             built = build(load_problem("transfer-circle").with_overrides({"parameters.Gamma": float(g)}))
             tr = ocp.make_transcription(built.problem, "multiple-shooting", 50, substeps=1, compile=True)
@@ -99,6 +117,8 @@ def sweep(points, sqp=False):
             else:
                 sol = tr.solve(start, nlp=kind, verify=False)
             iters.append(sol.stats["iterations"])
+            changes.append(active_changes(tr, guess.w, sol.w) if guess is not None and sol.success
+                           else None)
             statuses.append(sol.status)
             objectives.append(sol.objective)
             cpu.append(sol.stats.get("t_proc", {}).get("t_proc_total", np.nan))
@@ -109,6 +129,16 @@ def sweep(points, sqp=False):
               f"CPU {np.nansum(cpu):.2f} s")
         print(f"  {'':<10} per point: {iters}")
         print(f"  {'':<10} objectives: {' '.join(f'{f:.6f}' for f in objectives)}")
+        print(f"  {'':<10} active-set changes from the previous optimum: {changes[1:]}")
+        pairs = [(c, k) for c, k in zip(changes[1:], warm) if c is not None]
+        if len(pairs) > 2:
+            c, k = np.array(pairs, float).T
+            few, many = k[c <= CHANGES_FEW], k[c > CHANGES_FEW]
+            corr = np.corrcoef(c, k)[0, 1] if c.std() > 0 and k.std() > 0 else np.nan
+            print(f"  {'':<10} iterations against changes: correlation {corr:.2f}; "
+                  f"mean {np.mean(few) if few.size else np.nan:.1f} over the {few.size} points with "
+                  f"<= {CHANGES_FEW} changes, {np.mean(many) if many.size else np.nan:.1f} over the "
+                  f"{many.size} with more")
 
 
 def robustness(names, starts):

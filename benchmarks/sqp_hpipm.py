@@ -14,18 +14,23 @@ import numpy as np
 from fluid_ocp.ocp.fatrop import StageNLP
 
 
-def solve_sqp(tr, guess, max_iter=100):
-    """Solve transcription `tr` from `guess` with sqpmethod + hpipm; a Solution (never raises)."""
+def solve_sqp(tr, guess, max_iter=100, convexify="regularize"):
+    """Solve transcription `tr` from `guess` with sqpmethod + hpipm; a Solution (never raises).
+
+    `convexify`: sqpmethod's ``convexify_strategy`` ("regularize", "eigen-clip", ...; on the
+    stage layout the Hessian is block diagonal by stage, so eigen-clip works stage by stage).
+    """
     stage = getattr(tr, "_stage_nlp", None) or StageNLP(tr)
     tr._stage_nlp = stage
-    solver = getattr(tr, "_sqp_hpipm", None)
+    solver = getattr(tr, "_sqp_hpipm", {}).get(convexify)
     if solver is None:
         qp = {"N": tr.intervals, "nx": stage.nx, "nu": stage.nu, "ng": stage.ng,
               "hpipm": {"iter_max": 100, "warm_start": 0}, "error_on_fail": False}
-        solver = tr._sqp_hpipm = ca.nlpsol("sqp_hpipm", "sqpmethod", stage.nlp, {
+        tr._sqp_hpipm = getattr(tr, "_sqp_hpipm", {})
+        solver = tr._sqp_hpipm[convexify] = ca.nlpsol("sqp_hpipm", "sqpmethod", stage.nlp, {
             "qpsol": "hpipm", "qpsol_options": qp, "max_iter": max_iter, "print_header": False,
             "print_iteration": False, "print_status": False, "print_time": False,
-            "record_time": True, "error_on_fail": False, "convexify_strategy": "regularize"})
+            "record_time": True, "error_on_fail": False, "convexify_strategy": convexify})
     w0, lam_x0, lam_g0 = tr.initial_point(guess)
     x0, lbx, ubx, lbg, ubg = stage.to_stage(np.asarray(w0, float), tr.lbw, tr.ubw, tr.lbg, tr.ubg)
     args = dict(x0=x0, p=tr.problem.p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)

@@ -1,0 +1,223 @@
+"""Warm-started sweep chains under other IPOPT warm-start options and start predictors.
+
+Run: python benchmarks/warm_sweep_scan.py [--problem transfer-circle] [--gamma -1:1:21]
+     [--intervals 50] [--predictor none tf secant newton] [--ipopt JSON ...]
+     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]]
+
+The chain of ``python benchmarks/fatrop_split.py --sweep``: multiple shooting with one RK4 step
+per interval, compiled kernels, the first point solved cold from the problem file's start and
+every later point from the previous point's solution (primal point and multipliers, the
+engine's IPOPT warm start ``ocp.transcription.WARM_START`` updated by each ``--ipopt`` JSON
+dictionary, ``{}`` = the defaults). For each predictor and option set it prints the IPOPT
+iterations per warm point (mean, median, max), the points solved, the sum of the objectives
+(a different sum: another branch was followed) and how the iterations go with the active-set
+change between neighbouring optima (``fatrop_split.active_changes``).
+
+Predictors of the start of point k + 1 from the solutions at k - 1 and k (the multipliers are
+point k's):
+
+- ``none``: point k's solution;
+- ``tf``: the same with the final time extrapolated, 2 tf_k - tf_{k-1};
+- ``secant``: every variable extrapolated, 2 w_k - w_{k-1}, clipped to the bounds;
+- ``newton``: one Newton step on the KKT conditions of the NEW problem from point k's
+  primal-dual solution with point k's active set held (the bounds and inequality rows whose
+  multiplier exceeds 1e-6 are equalities, the rest dropped), clipped to the bounds: a
+  first-order (tangent) predictor, built on CasADi's AD of the whole NLP (slow to build; a
+  measurement, not a solver). Its extra linear solve is not counted in the iterations.
+
+``--sqp QPSOL:CONVEXIFY``: CasADi's ``sqpmethod`` on the first ``--sqp-points`` warm points
+instead (each from IPOPT's solution of the point before, primal-dual), with the QP solver QPSOL
+on the whole NLP (qrqp, qpoases, osqp, daqp, proxqp, ...) or ``hpipm`` on the stage layout
+(``benchmarks/sqp_hpipm.py``), and sqpmethod's ``convexify_strategy`` CONVEXIFY: its status,
+iterations and objective against IPOPT's.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from fatrop_split import CHANGES_FEW, active_changes  # noqa: E402
+from fluid_ocp import ocp  # noqa: E402
+from fluid_ocp.ocp.guess import from_solution  # noqa: E402
+from fluid_ocp.problems import load_problem  # noqa: E402
+from fluid_ocp.problems.build import build  # noqa: E402
+
+PREDICTORS = ("none", "tf", "secant", "newton")
+#: |multiplier| above which a bound or inequality row counts as active in the Newton predictor
+ACTIVE_MULTIPLIER = 1e-6
+
+
+def transcriptions(name, gammas, intervals):
+    out = []
+    for g in gammas:
+        built = build(load_problem(name).with_overrides({"parameters.Gamma": float(g)}))
+        out.append((built, ocp.make_transcription(built.problem, "multiple-shooting", intervals,
+                                                  substeps=1, compile=True)))
+    return out
+
+
+def _kkt_function(tr):
+    """(w, p, lam_g) -> g, grad f, jac g, hess of the Lagrangian: CasADi's AD of the NLP."""
+    if getattr(tr, "_scan_kkt", None) is None:
+        nlp = tr.nlp
+        lam = ca.MX.sym("lam", nlp["g"].shape[0])
+        lag = nlp["f"] + ca.dot(lam, nlp["g"])
+        tr._scan_kkt = ca.Function("kkt", [nlp["x"], nlp["p"], lam], [
+            nlp["g"], ca.gradient(nlp["f"], nlp["x"]), ca.jacobian(nlp["g"], nlp["x"]),
+            ca.hessian(lag, nlp["x"])[0]])
+    return tr._scan_kkt
+
+
+def newton_predictor(tr, guess):
+    """One Newton step of `tr`'s KKT system from `guess`'s primal-dual point, active set held."""
+    w, lam_x, lam_g = (np.asarray(v, float) for v in (guess.w, guess.lam_x, guess.lam_g))
+    g, grad_f, jac, hess = (v.full() for v in _kkt_function(tr)(w, tr.problem.p, lam_g))
+    g, grad_f = g.ravel(), grad_f.ravel()
+    jac, hess = sp.csr_matrix(jac), sp.csr_matrix(hess)
+    near = lambda gap, v: gap < 1e-6 * (1.0 + np.abs(v))     # noqa: E731
+    at_lo = near(w - tr.lbw, w) & (lam_x < -ACTIVE_MULTIPLIER)
+    at_hi = near(tr.ubw - w, w) & (lam_x > ACTIVE_MULTIPLIER)
+    fixed = at_lo | at_hi | (tr.lbw == tr.ubw)
+    row_hi = near(tr.ubg - g, g) & (lam_g > ACTIVE_MULTIPLIER)
+    active = (tr.lbg == tr.ubg) | row_hi | (near(g - tr.lbg, g) & (lam_g < -ACTIVE_MULTIPLIER))
+    dw_fixed = (np.where(at_hi, tr.ubw, np.where(fixed, tr.lbw, w)) - w)[fixed]
+    free = ~fixed
+    target = np.where(row_hi, tr.ubg, tr.lbg)[active]
+    kkt = sp.bmat([[hess[free][:, free], jac[active][:, free].T],
+                   [jac[active][:, free], None]], format="csc")
+    rhs = np.concatenate([-grad_f[free] - hess[free][:, fixed] @ dw_fixed,
+                          -(g[active] - target) - jac[active][:, fixed] @ dw_fixed])
+    step = spla.spsolve(kkt, rhs)
+    if not np.all(np.isfinite(step)):
+        return guess
+    dw = np.zeros_like(w)
+    dw[free], dw[fixed] = step[:free.sum()], dw_fixed
+    new_lam_g = np.zeros_like(lam_g)
+    new_lam_g[active] = step[free.sum():]
+    new_lam_x = np.zeros_like(lam_x)
+    new_lam_x[fixed] = -(grad_f + jac.T @ new_lam_g + hess @ dw)[fixed]
+    return replace(guess, w=np.clip(w + dw, tr.lbw, tr.ubw), lam_x=new_lam_x, lam_g=new_lam_g)
+
+
+def predict(kind, tr, guess, before):
+    """The start of the next point (`guess`: the last solution, `before`: the one before it)."""
+    if kind == "newton":
+        return newton_predictor(tr, guess)
+    if kind == "none" or before is None:
+        return guess
+    now, then = tr.w_layout.unpack_num(guess.w), tr.w_layout.unpack_num(before.w)
+    keys = ("tf",) if kind == "tf" else tuple(now)
+    now = {k: (2 * now[k] - then[k]) if k in keys else now[k] for k in now}
+    return replace(guess, w=np.clip(tr.w_layout.pack_num(**now), tr.lbw, tr.ubw))
+
+
+def chain(trs, cold, kind, ipopt):
+    guess, before, iterations, objectives, statuses, changes = from_solution(cold), None, [], [], [], []
+    for _, tr in trs[1:]:
+        sol = tr.solve(predict(kind, tr, guess, before), verify=False, ipopt=ipopt)
+        iterations.append(sol.stats["iterations"])
+        objectives.append(sol.objective)
+        statuses.append(sol.status)
+        changes.append(active_changes(tr, guess.w, sol.w) if sol.success else None)
+        if sol.success:
+            before, guess = guess, from_solution(sol)
+    return iterations, objectives, statuses, changes
+
+
+SQP_MAX_ITER = 200
+#: QP solvers' own options: quiet, and a failure is a status, not an exception
+QP_OPTIONS = {"qrqp": {"print_iter": False, "print_header": False, "print_info": False},
+              "qpoases": {"printLevel": "none"}, "osqp": {"osqp": {"verbose": False}}}
+
+
+def sqp_solve(tr, guess, qpsol, convexify):
+    """sqpmethod from `guess` on `tr`: (status, iterations, objective); never raises."""
+    if qpsol == "hpipm":
+        from sqp_hpipm import solve_sqp   # noqa: E402  (benchmarks/sqp_hpipm.py)
+        sol = solve_sqp(tr, guess, max_iter=SQP_MAX_ITER, convexify=convexify)
+        return sol.stats.get("return_status", sol.status), sol.stats["iterations"], sol.objective
+    solver = ca.nlpsol("sqp", "sqpmethod", tr.nlp, {
+        "qpsol": qpsol, "qpsol_options": {"error_on_fail": False, **QP_OPTIONS.get(qpsol, {})},
+        "max_iter": SQP_MAX_ITER, "print_header": False, "print_iteration": False,
+        "print_status": False, "print_time": False, "error_on_fail": False,
+        "convexify_strategy": convexify})
+    try:
+        out = solver(x0=guess.w, p=tr.problem.p, lbx=tr.lbw, ubx=tr.ubw, lbg=tr.lbg, ubg=tr.ubg,
+                     lam_x0=guess.lam_x, lam_g0=guess.lam_g)
+    except RuntimeError as err:
+        return f"exception: {str(err).splitlines()[-1]}", 0, float("nan")
+    try:
+        stats = solver.stats()
+    except RuntimeError:      # sqpmethod that stopped inside its first QP keeps no stats
+        return "no stats (stopped in the first QP)", 0, float(out["f"])
+    return stats["return_status"], stats["iter_count"], float(out["f"])
+
+
+def sqp_points(trs, cold, qpsol, convexify, points):
+    guess = from_solution(cold)
+    for (_, tr), gamma in zip(trs[1:points + 1], range(points)):
+        start = time.perf_counter()
+        status, iterations, objective = sqp_solve(tr, guess, qpsol, convexify)
+        seconds = time.perf_counter() - start
+        ref = tr.solve(guess, verify=False)
+        print(f"  sqp {qpsol}:{convexify}, warm point {gamma + 1}: {status}, {iterations} "
+              f"iterations, objective {objective:.6f}, {seconds:.2f} s wall (with building the "
+              f"solver); IPOPT {ref.objective:.6f} in {ref.stats['iterations']}, "
+              f"{ref.stats['t_solve']:.3f} s", flush=True)
+        guess = from_solution(ref)
+
+
+def report(label, iterations, objectives, statuses, changes):
+    k = np.asarray(iterations, float)
+    pairs = np.array([(c, n) for c, n in zip(changes, iterations) if c is not None], float)
+    few = pairs[pairs[:, 0] <= CHANGES_FEW, 1] if pairs.size else np.array([])
+    many = pairs[pairs[:, 0] > CHANGES_FEW, 1] if pairs.size else np.array([])
+    corr = (np.corrcoef(pairs.T)[0, 1] if len(pairs) > 2 and np.all(pairs.std(axis=0) > 0)
+            else np.nan)      # nan: too few points, or one of the two constant
+    print(f"  {label}: mean {k.mean():.1f}, median {np.median(k):.1f}, max {int(k.max())}; "
+          f"solved {statuses.count('solved')}/{len(statuses)}; sum of objectives "
+          f"{np.nansum(objectives):.4f}; correlation with active-set changes {corr:.2f}, mean "
+          f"{few.mean() if few.size else np.nan:.1f} (<= {CHANGES_FEW} changes, {few.size} points) / "
+          f"{many.mean() if many.size else np.nan:.1f} (more, {many.size})", flush=True)
+    print(f"    per point: {iterations}")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--problem", default="transfer-circle")
+    ap.add_argument("--gamma", default="-1:1:21", help="START:STOP:COUNT")
+    ap.add_argument("--intervals", type=int, default=50)
+    ap.add_argument("--predictor", nargs="+", choices=PREDICTORS, default=["none"])
+    ap.add_argument("--ipopt", nargs="+", default=["{}"], help="JSON dictionaries of IPOPT options")
+    ap.add_argument("--sqp", nargs="+", default=[], metavar="QPSOL:CONVEXIFY")
+    ap.add_argument("--sqp-points", type=int, default=1)
+    args = ap.parse_args(argv)
+    start, stop, count = args.gamma.split(":")
+    gammas = np.linspace(float(start), float(stop), int(count))
+    trs = transcriptions(args.problem, gammas, args.intervals)
+    cold = trs[0][1].solve(trs[0][0].guess, verify=False)
+    print(f"{args.problem}, Gamma {args.gamma}, N = {args.intervals}, one RK4 step; first point "
+          f"cold: {cold.status}, {cold.objective:.6f} in {cold.stats['iterations']} iterations")
+    for spec in args.sqp:
+        qpsol, _, convexify = spec.partition(":")
+        sqp_points(trs, cold, qpsol, convexify or "regularize", args.sqp_points)
+    if args.sqp:
+        return
+    for kind in args.predictor:
+        for options in args.ipopt:
+            report(f"predictor {kind}, ipopt {options}", *chain(trs, cold, kind, json.loads(options)))
+
+
+if __name__ == "__main__":
+    main()

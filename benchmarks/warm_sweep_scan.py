@@ -2,7 +2,7 @@
 
 Run: python benchmarks/warm_sweep_scan.py [--problem transfer-circle] [--gamma -1:1:21]
      [--intervals 50] [--predictor none tf secant newton] [--ipopt JSON ...]
-     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]]
+     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]] [--trace K]
 
 The chain of ``python benchmarks/fatrop_split.py --sweep``: multiple shooting with one RK4 step
 per interval, compiled kernels, the first point solved cold from the problem file's start and
@@ -30,6 +30,9 @@ instead (each from IPOPT's solution of the point before, primal-dual), with the 
 on the whole NLP (qrqp, qpoases, osqp, daqp, proxqp, ...) or ``hpipm`` on the stage layout
 (``benchmarks/sqp_hpipm.py``), and sqpmethod's ``convexify_strategy`` CONVEXIFY: its status,
 iterations and objective against IPOPT's.
+
+``--trace K``: IPOPT's own iteration log of warm point K (1 = the second grid point) in each
+chain, e.g. its regularization column ``lg(rg)``.
 """
 from __future__ import annotations
 
@@ -122,10 +125,12 @@ def predict(kind, tr, guess, before):
     return replace(guess, w=np.clip(tr.w_layout.pack_num(**now), tr.lbw, tr.ubw))
 
 
-def chain(trs, cold, kind, ipopt):
+def chain(trs, cold, kind, ipopt, trace=None):
     guess, before, iterations, objectives, statuses, changes = from_solution(cold), None, [], [], [], []
-    for _, tr in trs[1:]:
-        sol = tr.solve(predict(kind, tr, guess, before), verify=False, ipopt=ipopt)
+    for point, (_, tr) in enumerate(trs[1:], start=1):
+        loud = point == trace
+        sol = tr.solve(predict(kind, tr, guess, before), verify=False, verbose=loud,
+                       ipopt={**ipopt, **({"print_level": 5} if loud else {})})
         iterations.append(sol.stats["iterations"])
         objectives.append(sol.objective)
         statuses.append(sol.status)
@@ -202,6 +207,7 @@ def main(argv=None):
     ap.add_argument("--ipopt", nargs="+", default=["{}"], help="JSON dictionaries of IPOPT options")
     ap.add_argument("--sqp", nargs="+", default=[], metavar="QPSOL:CONVEXIFY")
     ap.add_argument("--sqp-points", type=int, default=1)
+    ap.add_argument("--trace", type=int, default=None, metavar="K")
     args = ap.parse_args(argv)
     start, stop, count = args.gamma.split(":")
     gammas = np.linspace(float(start), float(stop), int(count))
@@ -216,7 +222,7 @@ def main(argv=None):
         return
     for kind in args.predictor:
         for options in args.ipopt:
-            report(f"predictor {kind}, ipopt {options}", *chain(trs, cold, kind, json.loads(options)))
+            report(f"predictor {kind}, ipopt {options}", *chain(trs, cold, kind, json.loads(options), args.trace))
 
 
 if __name__ == "__main__":

@@ -100,6 +100,20 @@ def active_changes(tr, w_from, w_to) -> int:
     return int(np.count_nonzero(a != b))
 
 
+def changes_summary(changes, iterations) -> str:
+    """How the iterations go with the active-set changes (None = no change counted there)."""
+    pairs = np.array([(c, k) for c, k in zip(changes, iterations) if c is not None], float)
+    if len(pairs) < 3:
+        return "too few points to compare iterations with active-set changes"
+    c, k = pairs.T
+    few, many = k[c <= CHANGES_FEW], k[c > CHANGES_FEW]
+    corr = np.corrcoef(c, k)[0, 1] if c.std() > 0 and k.std() > 0 else np.nan   # nan: one is constant
+    mean = lambda v: np.mean(v) if v.size else np.nan      # noqa: E731
+    return (f"correlation with active-set changes {corr:.2f}; mean {mean(few):.1f} over the "
+            f"{few.size} points with <= {CHANGES_FEW} changes, {mean(many):.1f} over the "
+            f"{many.size} with more")
+
+
 def sweep(points, sqp=False):
     gammas = np.linspace(-1.0, 1.0, points)
     print(f"\nGamma sweep, {points} points in [-1, 1], transfer-circle ms N=50, 1 RK4 step, "
@@ -130,15 +144,7 @@ def sweep(points, sqp=False):
         print(f"  {'':<10} per point: {iters}")
         print(f"  {'':<10} objectives: {' '.join(f'{f:.6f}' for f in objectives)}")
         print(f"  {'':<10} active-set changes from the previous optimum: {changes[1:]}")
-        pairs = [(c, k) for c, k in zip(changes[1:], warm) if c is not None]
-        if len(pairs) > 2:
-            c, k = np.array(pairs, float).T
-            few, many = k[c <= CHANGES_FEW], k[c > CHANGES_FEW]
-            corr = np.corrcoef(c, k)[0, 1] if c.std() > 0 and k.std() > 0 else np.nan
-            print(f"  {'':<10} iterations against changes: correlation {corr:.2f}; "
-                  f"mean {np.mean(few) if few.size else np.nan:.1f} over the {few.size} points with "
-                  f"<= {CHANGES_FEW} changes, {np.mean(many) if many.size else np.nan:.1f} over the "
-                  f"{many.size} with more")
+        print(f"  {'':<10} {changes_summary(changes[1:], warm)}")
 
 
 def robustness(names, starts):

@@ -22,12 +22,13 @@ def solve_sqp(tr, guess, max_iter=100, convexify="regularize"):
     """
     stage = getattr(tr, "_stage_nlp", None) or StageNLP(tr)
     tr._stage_nlp = stage
-    solver = getattr(tr, "_sqp_hpipm", {}).get(convexify)
+    key = (convexify, max_iter)
+    solver = getattr(tr, "_sqp_hpipm", {}).get(key)
     if solver is None:
         qp = {"N": tr.intervals, "nx": stage.nx, "nu": stage.nu, "ng": stage.ng,
               "hpipm": {"iter_max": 100, "warm_start": 0}, "error_on_fail": False}
         tr._sqp_hpipm = getattr(tr, "_sqp_hpipm", {})
-        solver = tr._sqp_hpipm[convexify] = ca.nlpsol("sqp_hpipm", "sqpmethod", stage.nlp, {
+        solver = tr._sqp_hpipm[key] = ca.nlpsol("sqp_hpipm", "sqpmethod", stage.nlp, {
             "qpsol": "hpipm", "qpsol_options": qp, "max_iter": max_iter, "print_header": False,
             "print_iteration": False, "print_status": False, "print_time": False,
             "record_time": True, "error_on_fail": False, "convexify_strategy": convexify})

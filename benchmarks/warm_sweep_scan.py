@@ -50,7 +50,7 @@ import scipy.sparse.linalg as spla
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from fatrop_split import CHANGES_FEW, active_changes  # noqa: E402
+from fatrop_split import active_changes, changes_summary  # noqa: E402
 from fluid_ocp import ocp  # noqa: E402
 from fluid_ocp.ocp.guess import from_solution  # noqa: E402
 from fluid_ocp.problems import load_problem  # noqa: E402
@@ -171,12 +171,12 @@ def sqp_solve(tr, guess, qpsol, convexify):
 
 def sqp_points(trs, cold, qpsol, convexify, points):
     guess = from_solution(cold)
-    for (_, tr), gamma in zip(trs[1:points + 1], range(points)):
+    for point, (_, tr) in enumerate(trs[1:points + 1], start=1):
         start = time.perf_counter()
         status, iterations, objective = sqp_solve(tr, guess, qpsol, convexify)
         seconds = time.perf_counter() - start
         ref = tr.solve(guess, verify=False)
-        print(f"  sqp {qpsol}:{convexify}, warm point {gamma + 1}: {status}, {iterations} "
+        print(f"  sqp {qpsol}:{convexify}, warm point {point}: {status}, {iterations} "
               f"iterations, objective {objective:.6f}, {seconds:.2f} s wall (with building the "
               f"solver); IPOPT {ref.objective:.6f} in {ref.stats['iterations']}, "
               f"{ref.stats['t_solve']:.3f} s", flush=True)
@@ -185,16 +185,9 @@ def sqp_points(trs, cold, qpsol, convexify, points):
 
 def report(label, iterations, objectives, statuses, changes):
     k = np.asarray(iterations, float)
-    pairs = np.array([(c, n) for c, n in zip(changes, iterations) if c is not None], float)
-    few = pairs[pairs[:, 0] <= CHANGES_FEW, 1] if pairs.size else np.array([])
-    many = pairs[pairs[:, 0] > CHANGES_FEW, 1] if pairs.size else np.array([])
-    corr = (np.corrcoef(pairs.T)[0, 1] if len(pairs) > 2 and np.all(pairs.std(axis=0) > 0)
-            else np.nan)      # nan: too few points, or one of the two constant
     print(f"  {label}: mean {k.mean():.1f}, median {np.median(k):.1f}, max {int(k.max())}; "
           f"solved {statuses.count('solved')}/{len(statuses)}; sum of objectives "
-          f"{np.nansum(objectives):.4f}; correlation with active-set changes {corr:.2f}, mean "
-          f"{few.mean() if few.size else np.nan:.1f} (<= {CHANGES_FEW} changes, {few.size} points) / "
-          f"{many.mean() if many.size else np.nan:.1f} (more, {many.size})", flush=True)
+          f"{np.nansum(objectives):.4f}; {changes_summary(changes, iterations)}", flush=True)
     print(f"    per point: {iterations}")
 
 

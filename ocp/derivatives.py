@@ -115,8 +115,8 @@ class LocalDerivatives:
         args, end_args = [x, x_next, u, h, p, z], [x0, xf, u_last, tf, p]
         io = ["x", "x_next", "u", "h", "p", "z"]
         end_io = ["x0", "xf", "u_last", "tf", "p"]
-        cse = ca.cse if compile else (lambda e: e)   # CSE costs ~0.4 s; worth it once compiled
-        cse_all = ca.cse if compile else (lambda es: es)  # one CSE over several outputs
+        # CSE costs ~0.4 s; worth it once compiled (on a list: one CSE over those outputs)
+        cse = ca.cse if compile else (lambda e: e)
 
         def build():
             fs = [
@@ -138,29 +138,18 @@ class LocalDerivatives:
 
         keys = ["interval", "interval_jac", "interval_hess", "end_jac", "end_hess"]
         keys += ["interval_grad"] if self.has_quad else []
-        self.compiled = False
-        functions = None
-        if compile:
-            # CasADi differentiates the NLP's own kernel only to create an auxiliary function
-            # (nlp_grad) that IPOPT's path never calls: finite differences suffice there.
-            fd = {f"{tag}_interval": {"enable_fd": True}}
-            try:
-                loaded = codegen.compile_functions(fingerprint, build, [f"{tag}_{k}" for k in keys], fd)
-                functions = {k: loaded[f"{tag}_{k}"] for k in keys}
-                self.compiled = True
-            except codegen.CompileError as err:
-                import warnings
-
-                warnings.warn(f"compiled kernels unavailable, using pure CasADi: {err}", stacklevel=3)
-        if functions is None:
-            functions = {k: f for k, f in zip(keys, build())}
+        # CasADi differentiates the NLP's own kernel only to create an auxiliary function
+        # (nlp_grad) that IPOPT's path never calls: finite differences suffice there.
+        functions, self.compiled = _compiled_or_built(
+            compile, fingerprint, build, tag, keys, "kernels", stacklevel=4,
+            options={f"{tag}_interval": {"enable_fd": True}})
         self.functions = functions
         self.kernel = functions["interval"] if self.compiled else kernel
 
         def build_lagrangian():
-            return [ca.Function(f"{tag}_interval_lag", args + [lam, sigma], cse_all([G, _nonzeros(H)]),
+            return [ca.Function(f"{tag}_interval_lag", args + [lam, sigma], cse([G, _nonzeros(H)]),
                                 io + ["lam", "sigma"], ["grad", "hess"]),
-                    ca.Function(f"{tag}_end_lag", end_args + [lam_end, sigma], cse_all([Ge_lag, _nonzeros(He)]),
+                    ca.Function(f"{tag}_end_lag", end_args + [lam_end, sigma], cse([Ge_lag, _nonzeros(He)]),
                                 end_io + ["lam", "sigma"], ["grad", "hess"])]
 
         self._build_lagrangian, self._fingerprint, self._tag = build_lagrangian, fingerprint, tag
@@ -170,19 +159,26 @@ class LocalDerivatives:
         """``{"interval_lag", "end_lag"}`` (built, and compiled when this object is, on first use;
         the compiled pair is its own library in the disk cache)."""
         if self._lagrangian is None:
-            keys, functions = ["interval_lag", "end_lag"], None
-            if self.compiled:
-                try:
-                    loaded = codegen.compile_functions(self._fingerprint + "\nlagrangian", self._build_lagrangian,
-                                                       [f"{self._tag}_{k}" for k in keys])
-                    functions = {k: loaded[f"{self._tag}_{k}"] for k in keys}
-                except codegen.CompileError as err:
-                    import warnings
-
-                    warnings.warn(f"compiled Lagrangian kernels unavailable, using pure CasADi: {err}",
-                                  stacklevel=2)
-            self._lagrangian = functions or dict(zip(keys, self._build_lagrangian()))
+            self._lagrangian, _ = _compiled_or_built(
+                self.compiled, self._fingerprint + "\nlagrangian", self._build_lagrangian, self._tag,
+                ["interval_lag", "end_lag"], "Lagrangian kernels", stacklevel=3)
         return self._lagrangian
+
+
+def _compiled_or_built(compile, fingerprint, build, tag, keys, what, stacklevel, options=None):
+    """``({key: function}, compiled)``: the functions ``build()`` makes (named ``{tag}_{key}``),
+    compiled and loaded from the disk cache when `compile`, else (or when compiling fails, with
+    a warning `stacklevel` frames up) as built, in pure CasADi."""
+    if compile:
+        try:
+            loaded = codegen.compile_functions(fingerprint, build, [f"{tag}_{k}" for k in keys],
+                                               options)
+            return {k: loaded[f"{tag}_{k}"] for k in keys}, True
+        except codegen.CompileError as err:
+            import warnings
+
+            warnings.warn(f"compiled {what} unavailable, using pure CasADi: {err}", stacklevel=stacklevel)
+    return dict(zip(keys, build())), False
 
 
 def local_derivatives(transcription, compile: bool = False) -> LocalDerivatives:

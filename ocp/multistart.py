@@ -310,6 +310,11 @@ def _reporter(progress, planned: int):
     return on_result
 
 
+def _objectives(runs) -> np.ndarray:
+    """The runs' objectives, NaN where a run failed."""
+    return np.array([r.objective if r.success else np.nan for r in runs])
+
+
 def cluster(objectives, rel: float = SAME_OPTIMUM) -> list[list[int]]:
     """Group indices of finite objectives into optima: sorted, a new group when the next value
     is more than `rel` (relative, to max(1, |f|)) above the group's lowest. Lowest group first."""
@@ -406,7 +411,7 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
         screened = pool.map_within(_screen_task, [(i, mesh) for i in range(max(min_starts, max_starts))],
                                    deadline, min_starts, jobs, _reporter(progress, min_starts))
         t_screen = time.monotonic() - t0
-        values = np.array([r.objective if r.success else np.nan for r in screened])
+        values = _objectives(screened)
         groups = cluster(values, rel)
         hop_from = [g[0] for g in groups[:hop_heads]] if hops > 0 else []
         hopped = pool.map_within(_hop_task, [(i, screened[i], mesh, hops, seed) for i in hop_from],
@@ -414,7 +419,7 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
         t_hop = time.monotonic() - t0 - t_screen
         # the candidates: every screened start, then every hop's end (index len(screened) + j)
         runs = screened + hopped
-        values = np.array([r.objective if r.success else np.nan for r in runs])
+        values = _objectives(runs)
         groups = cluster(values, rel)
         heads = [g[0] for g in groups[:polish]] or [0]
         staged = finish is not None and max_passes > first_passes and len(heads) > finish
@@ -422,7 +427,7 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
         polished = pool.map_within(_polish_task, [(i, runs[i], Mesh(runs[i].fractions) if runs[i].fractions else mesh,
                                                    refine_options) for i in heads], None, len(heads), jobs)
         if staged:
-            pv = np.array([r.objective if r.success else np.nan for r in polished])
+            pv = _objectives(polished)
             best = [j for j in np.argsort(pv, kind="stable") if np.isfinite(pv[j])][:finish]
             # the first pass of the rest re-solves the candidate's own mesh (warm, a few
             # iterations) before splitting it: the passes of stage 1's mesh are not repeated
@@ -437,7 +442,7 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
     finally:
         pool.close()
     t_polish = time.monotonic() - t0 - t_screen - t_hop
-    pv = np.array([r.objective if r.success else np.nan for r in polished])
+    pv = _objectives(polished)
     k = int(np.nanargmin(pv)) if np.isfinite(pv).any() else 0
     winner = polished[k]
     # the complete Solution in this process: a warm start on the winner's own mesh

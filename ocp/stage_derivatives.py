@@ -181,6 +181,20 @@ class _Valued(_Callback):
         return self._rev
 
 
+#: Inputs of a reverse derivative ``(x, p) -> y`` (CasADi's naming), the extra inputs of its
+#: Jacobian (the derivative's own outputs) and the Jacobian's outputs (each output by each input).
+REVERSE_IN = ["x", "p", "out_y", "adj_y"]
+REVERSE_OUT_IN = ["out_adj_x", "out_adj_p"]
+REVERSE_JAC_OUT = [f"jac_{o}_{i}" for o in ("adj_x", "adj_p") for i in REVERSE_IN]
+
+
+def _reverse_jacobian(hess, jac_t, nw, np_, ny, zero):
+    """The blocks of a reverse derivative's Jacobian in :data:`REVERSE_JAC_OUT` order: the
+    Hessian (adj_x by x) and J' (adj_x by adj_y), every other block ``zero(rows, cols)`` (a
+    Sparsity or an MX, as the caller builds sparsities or expressions)."""
+    return [hess, zero(nw, np_), zero(nw, ny), jac_t] + [zero(np_, k) for k in (nw, np_, ny, ny)]
+
+
 class _Reverse(_Callback):
     """``(x, p, out_y, adj_y) -> (J' adj_y, 0)`` of a :class:`_Valued`, J its Jacobian in x.
 
@@ -194,7 +208,7 @@ class _Reverse(_Callback):
         sp_x, sp_p = sp_xp
         sp_in = [sp_x, sp_p, sp_y, sp_y]
         sp_out = [ca.Sparsity.dense(sp_x.numel(), 1), ca.Sparsity(sp_p.numel(), 1)]
-        super().__init__(name, ["x", "p", "out_y", "adj_y"], ["adj_x", "adj_p"], sp_in, sp_out)
+        super().__init__(name, REVERSE_IN, ["adj_x", "adj_p"], sp_in, sp_out)
         self._lag = _Buffered(lag)
         self._key = None
         jac_x = jac.sparsity_out(0)
@@ -236,14 +250,9 @@ class _ReverseJac(_Callback):
     """
 
     def __init__(self, name, rev, jac, jac_x, hess_sp, sp_in, sp_out):
-        ins = ["x", "p", "out_y", "adj_y"]
-        names_in = ins + ["out_adj_x", "out_adj_p"]
-        names_out = [f"jac_{o}_{i}" for o in ("adj_x", "adj_p") for i in ins]
-        nw, np_ = sp_in[0].numel(), sp_in[1].numel()
-        ny = sp_in[2].numel()
-        sp = [hess_sp, ca.Sparsity(nw, np_), ca.Sparsity(nw, ny), jac_x.T] + \
-            [ca.Sparsity(np_, k) for k in (nw, np_, ny, ny)]
-        super().__init__(name, names_in, names_out, sp_in + sp_out, sp)
+        nw, np_, ny = sp_in[0].numel(), sp_in[1].numel(), sp_in[2].numel()
+        super().__init__(name, REVERSE_IN + REVERSE_OUT_IN, REVERSE_JAC_OUT, sp_in + sp_out,
+                         _reverse_jacobian(hess_sp, jac_x.T, nw, np_, ny, ca.Sparsity))
         self._rev, self._jac = rev, jac
         # J' nonzeros from J's: the transpose's nonzero order
         self._transpose = np.array(ca.DM(jac_x, np.arange(jac_x.nnz(), dtype=float)).T.nonzeros(), int)
@@ -277,14 +286,12 @@ def _valued(name, w, p, y, jac_x, lag_grad, lag_hess, adj, callback=True):
         rev = _Reverse(f"adj1_{name}", values.sparsity_out(0), [values.sparsity_in(i) for i in range(2)],
                        jac, lag)
         return _Valued(name, values, jac, rev)
-    zero = lambda rows, cols: ca.MX(rows, cols)
-    names_in = ["x", "p", "out_y", "adj_y"]
     rev_in = [w, p, out, adj]
     oax, oap = ca.MX.sym("out_adj_x", nw), ca.MX.sym("out_adj_p", np_, 1)
-    blocks = [lag_hess, zero(nw, np_), zero(nw, ny), jac_x.T] + [zero(np_, k) for k in (nw, np_, ny, ny)]
-    jac_rev = ca.Function(f"jac_adj1_{name}", rev_in + [oax, oap], blocks, names_in + ["out_adj_x", "out_adj_p"],
-                          [f"jac_{o}_{i}" for o in ("adj_x", "adj_p") for i in names_in])
-    rev = ca.Function(f"adj1_{name}", rev_in, [ca.densify(lag_grad), zero(np_, 1)], names_in,
+    jac_rev = ca.Function(f"jac_adj1_{name}", rev_in + [oax, oap],
+                          _reverse_jacobian(lag_hess, jac_x.T, nw, np_, ny, ca.MX),
+                          REVERSE_IN + REVERSE_OUT_IN, REVERSE_JAC_OUT)
+    rev = ca.Function(f"adj1_{name}", rev_in, [ca.densify(lag_grad), ca.MX(np_, 1)], REVERSE_IN,
                       ["adj_x", "adj_p"], {"custom_jacobian": jac_rev, "jac_penalty": 0})
     return _Valued(name, values, jac, rev)
 

@@ -79,6 +79,8 @@ def grid(problem, guess, intervals, repeats, fatrop_derivatives="structured"):
             print(f"N={n:<5d} {nlp:<7} {r['iterations']:4d} it  f={r['objective']:.8f} ({r['status']})  "
                   f"CPU ms/it {c['total']:7.3f} = eval {c['eval']:7.3f} + solver {c['solver']:6.3f}   "
                   f"wall {w['total']:7.3f} = {w['eval']:7.3f} + {w['solver']:6.3f}", flush=True)
+    if len(set(intervals)) < 2:        # an exponent needs two grids at least
+        return results
     print("\nexponent of CPU ms/iteration in N (least squares on log-log):")
     for nlp in NLPS:
         parts = {part: float(np.polyfit(np.log(intervals), np.log([r["cpu"][part] for r in results[nlp]]), 1)[0])

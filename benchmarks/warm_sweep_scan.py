@@ -2,7 +2,7 @@
 
 Run: python benchmarks/warm_sweep_scan.py [--problem transfer-circle] [--gamma -1:1:21]
      [--intervals 50] [--predictor none tf secant newton] [--ipopt JSON ...]
-     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]] [--trace K]
+     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]] [--trace K] [--oracle]
 
 The chain of ``python benchmarks/fatrop_split.py --sweep``: multiple shooting with one RK4 step
 per interval, compiled kernels, the first point solved cold from the problem file's start and
@@ -30,6 +30,14 @@ instead (each from IPOPT's solution of the point before, primal-dual), with the 
 on the whole NLP (qrqp, qpoases, osqp, daqp, proxqp, ...) or ``hpipm`` on the stage layout
 (``benchmarks/sqp_hpipm.py``), and sqpmethod's ``convexify_strategy`` CONVEXIFY: its status,
 iterations and objective against IPOPT's.
+
+``--oracle``: how far IPOPT's warm-start options could go on this chain at best. Every warm
+point is started from the default chain's previous solution and solved with each of the
+:data:`ORACLE_GRID` settings (mu_init x warm-start pushes x mu_strategy); a setting counts at a
+point only if it ends solved at the default's objective or lower (relative 1e-6). It prints per
+point the default's iterations, the fewest over the grid and the setting that gave them, the mean
+of both, and the correlation of the iterations with the start's KKT residual on the new problem
+(:func:`start_residual`), the one figure a rule could choose the setting by before solving.
 
 ``--trace K``: IPOPT's own iteration log of warm point K (1 = the second grid point) in each
 chain, e.g. its regularization column ``lg(rg)``.
@@ -59,6 +67,13 @@ from fluid_ocp.problems.build import build  # noqa: E402
 PREDICTORS = ("none", "tf", "secant", "newton")
 #: |multiplier| above which a bound or inequality row counts as active in the Newton predictor
 ACTIVE_MULTIPLIER = 1e-6
+
+
+#: the --oracle grid: mu_init, the five warm_start_*_push/frac options, mu_strategy
+ORACLE_GRID = {"mu_init": (1e-9, 1e-7, 1e-5, 1e-3, 1e-2, 1e-1), "push": (1e-9, 1e-6, 1e-3, 1e-1),
+               "mu_strategy": ("adaptive", "monotone")}
+PUSHES = ("warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
+          "warm_start_slack_bound_frac", "warm_start_mult_bound_push")
 
 
 def transcriptions(name, gammas, intervals):
@@ -111,6 +126,54 @@ def newton_predictor(tr, guess):
     new_lam_x = np.zeros_like(lam_x)
     new_lam_x[fixed] = -(grad_f + jac.T @ new_lam_g + hess @ dw)[fixed]
     return replace(guess, w=np.clip(w + dw, tr.lbw, tr.ubw), lam_x=new_lam_x, lam_g=new_lam_g)
+
+
+def start_residual(tr, guess):
+    """max(|grad f + J' lam_g + lam_x|, |g - lbg| on equality rows, bound violation) at `guess`."""
+    if getattr(tr, "_scan_residual", None) is None:
+        nlp = tr.nlp
+        tr._scan_residual = ca.Function("residual", [nlp["x"], nlp["p"]], [
+            nlp["g"], ca.gradient(nlp["f"], nlp["x"]), ca.jacobian(nlp["g"], nlp["x"])])
+    w, lam_x, lam_g = (np.asarray(v, float) for v in (guess.w, guess.lam_x, guess.lam_g))
+    g, grad_f, jac = (v.full() for v in tr._scan_residual(w, tr.problem.p))
+    g = g.ravel()
+    stationarity = grad_f.ravel() + jac.T @ lam_g + lam_x
+    rows = tr.lbg == tr.ubg
+    violation = np.concatenate([np.abs(g - tr.lbg)[rows], np.maximum(0, tr.lbw - w), np.maximum(0, w - tr.ubw)])
+    return float(max(np.abs(stationarity).max(), violation.max()))
+
+
+def oracle_settings():
+    for mu in ORACLE_GRID["mu_init"]:
+        for push in ORACLE_GRID["push"]:
+            for strategy in ORACLE_GRID["mu_strategy"]:
+                yield (mu, push, strategy), {"mu_init": mu, "mu_strategy": strategy,
+                                             **{name: push for name in PUSHES}}
+
+
+def oracle(trs, cold, gammas):
+    """The fewest iterations over ORACLE_GRID per warm point, from the default chain's starts."""
+    guess, default, fewest, residuals = from_solution(cold), [], [], []
+    for point, (_, tr) in enumerate(trs[1:], start=1):
+        ref = tr.solve(guess, verify=False)
+        best, best_key = ref.stats["iterations"] if ref.success else np.inf, "default"
+        for key, options in oracle_settings():
+            sol = tr.solve(guess, verify=False, ipopt=options)
+            if (sol.success and ref.success and sol.objective <= ref.objective * (1 + 1e-6)
+                    and sol.stats["iterations"] < best):
+                best, best_key = sol.stats["iterations"], key
+        residuals.append(start_residual(tr, guess))
+        default.append(ref.stats["iterations"])
+        fewest.append(best)
+        print(f"  Gamma {gammas[point]:+.2f}: start residual {residuals[-1]:.1e}, default "
+              f"{default[-1]} iterations, fewest {best} with (mu_init, push, mu_strategy) = "
+              f"{best_key}", flush=True)
+        guess = from_solution(ref) if ref.success else guess
+    corr = np.corrcoef(np.log(residuals), default)[0, 1]
+    print(f"  oracle over {len(list(oracle_settings()))} settings: mean {np.mean(fewest):.1f} "
+          f"iterations per warm point against the default's {np.mean(default):.1f}; correlation "
+          f"of the default's iterations with log(start residual) {corr:.2f}")
+    return default, fewest
 
 
 def predict(kind, tr, guess, before):
@@ -201,6 +264,8 @@ def main(argv=None):
     ap.add_argument("--sqp", nargs="+", default=[], metavar="QPSOL:CONVEXIFY")
     ap.add_argument("--sqp-points", type=int, default=1)
     ap.add_argument("--trace", type=int, default=None, metavar="K")
+    ap.add_argument("--oracle", action="store_true",
+                    help="the fewest iterations over a grid of warm-start settings per point")
     args = ap.parse_args(argv)
     start, stop, count = args.gamma.split(":")
     gammas = np.linspace(float(start), float(stop), int(count))
@@ -208,6 +273,9 @@ def main(argv=None):
     cold = trs[0][1].solve(trs[0][0].guess, verify=False)
     print(f"{args.problem}, Gamma {args.gamma}, N = {args.intervals}, one RK4 step; first point "
           f"cold: {cold.status}, {cold.objective:.6f} in {cold.stats['iterations']} iterations")
+    if args.oracle:
+        oracle(trs, cold, gammas)
+        return
     for spec in args.sqp:
         qpsol, _, convexify = spec.partition(":")
         sqp_points(trs, cold, qpsol, convexify or "regularize", args.sqp_points)

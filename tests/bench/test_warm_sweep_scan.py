@@ -48,3 +48,26 @@ def test_newton_predictor_is_exact_on_a_qp_with_its_active_set_held():
     np.testing.assert_allclose(predicted.w, w2, atol=1e-12)
     np.testing.assert_allclose(predicted.lam_g, lam_g2, atol=1e-12)
     np.testing.assert_allclose(predicted.lam_x, lam_x2, atol=1e-12)
+
+
+def test_start_residual_is_zero_at_the_optimum_and_the_closed_form_off_it():
+    w, lam_g, lam_x = _qp_solution(1.0)
+    at_optimum = Guess(lambda t: t, lambda t: t, 1.0, w, lam_x, lam_g)
+    assert scan.start_residual(_qp_transcription(1.0), at_optimum) < 1e-14
+    # the same point on the problem with c = 2.5: the row misses by 1.5, stationarity still holds
+    assert abs(scan.start_residual(_qp_transcription(2.5), at_optimum) - 1.5) < 1e-14
+    # x2 0.2 below its bound, its multiplier moved with it (stationarity holds): the violation
+    below = Guess(lambda t: t, lambda t: t, 1.0, w - np.array([0.0, 0.0, 0.2]),
+                  lam_x + np.array([0.0, 0.0, 0.2]), lam_g)
+    assert abs(scan.start_residual(_qp_transcription(1.0), below) - 0.2) < 1e-14
+    # and with the multiplier off by 0.7 at the optimum: the stationarity
+    off = Guess(lambda t: t, lambda t: t, 1.0, w, lam_x + np.array([0.0, 0.0, 0.7]), lam_g)
+    assert abs(scan.start_residual(_qp_transcription(1.0), off) - 0.7) < 1e-14
+
+
+def test_oracle_grid_has_every_combination_once():
+    keys = [key for key, _ in scan.oracle_settings()]
+    assert len(keys) == len(set(keys)) == 6 * 4 * 2
+    key, options = next(scan.oracle_settings())
+    assert options["mu_init"] == key[0] and options["mu_strategy"] == key[2]
+    assert all(options[name] == key[1] for name in scan.PUSHES)

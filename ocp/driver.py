@@ -73,9 +73,10 @@ def solve(problem, method: str = "multiple-shooting", intervals=50, degree: int 
     derivatives, compile, threads
         How derivatives are formed and evaluated (see
         :class:`~ocp.transcription.Transcription`).
-    nlp : {"ipopt", "fatrop"}
+    nlp : {"ipopt", "fatrop", "sqp"}
         The NLP solver (see :meth:`ocp.transcription.Transcription.solve`); `fatrop` holds
-        fatrop's own options.
+        fatrop's own options. "sqp" (:mod:`ocp.sqp`) is a local method for warm starts
+        with multipliers; without globalization, a cold start may end in a failed status.
     scaling : bool
         Scale variables and defect rows automatically (:mod:`ocp.scaling`; IPOPT only).
     retries : int

@@ -29,6 +29,7 @@ import casadi as ca
 import numpy as np
 
 from . import fatrop as fatrop_backend
+from . import sqp as sqp_backend
 from .derivatives import StructuredDerivatives, local_derivatives
 from .guess import Guess, linear_guess
 from .interrupt import interruptible
@@ -45,7 +46,7 @@ __all__ = ["Transcription", "DERIVATIVES", "NLP_SOLVERS", "default_compile", "co
 DERIVATIVES = ("structured", "casadi")
 #: NLP solvers of :meth:`Transcription.solve`: IPOPT on the engine's layout, or fatrop on the
 #: same NLP laid out stage by stage (:mod:`ocp.fatrop`).
-NLP_SOLVERS = ("ipopt", "fatrop")
+NLP_SOLVERS = ("ipopt", "fatrop", "sqp")
 
 
 def compile_setting() -> Optional[bool]:
@@ -333,6 +334,12 @@ class Transcription:
         return np.clip(w0, self.lbw, self.ubw), None, None
 
     # ---------------------------------------------------------------- solve
+    def structured_derivatives(self) -> Optional[StructuredDerivatives]:
+        """The NLP's derivative Functions assembled from one interval's (None: CasADi's AD)."""
+        if self.local is not None and self._structured is None:
+            self._structured = StructuredDerivatives(self, self.local, self.threads)
+        return self._structured
+
     def solver(self, ipopt: Optional[dict] = None, verbose: bool = False,
                scale: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> ca.Function:
         """The IPOPT solver for the given options (cached; creation counts as build time).
@@ -346,11 +353,10 @@ class Transcription:
             start = time.perf_counter()
             opts = {"ipopt": ipopt, "print_time": bool(verbose), "record_time": True,
                     "error_on_fail": False, "show_eval_warnings": bool(verbose)}
-            if self.local is not None:
-                if self._structured is None:
-                    self._structured = StructuredDerivatives(self, self.local, self.threads)
+            structured = self.structured_derivatives()
+            if structured is not None:
                 exact = ipopt.get("hessian_approximation", "exact") == "exact"
-                opts.update(self._structured.options(exact))
+                opts.update(structured.options(exact))
             nlp = self.nlp
             if scale is not None:
                 nlp, opts = scaled_problem(self.nlp, opts, *scale)
@@ -361,8 +367,8 @@ class Transcription:
     def solve(self, guess: Optional[Guess] = None, ipopt: Optional[dict] = None,
               verbose: bool = False, max_seconds: Optional[float] = None,
               verify: bool = True, nlp: str = "ipopt", fatrop: Optional[dict] = None,
-              scaling: bool = False) -> Solution:
-        """Solve the NLP with IPOPT (default) or fatrop.
+              scaling: bool = False, sqp: Optional[dict] = None) -> Solution:
+        """Solve the NLP with IPOPT (default), fatrop or the active-set SQP.
 
         Parameters
         ----------
@@ -377,13 +383,17 @@ class Transcription:
             Wall-time limit (IPOPT ``max_wall_time``).
         verify : bool
             Re-simulate the solution independently (:func:`ocp.verify.verify`).
-        nlp : {"ipopt", "fatrop"}
+        nlp : {"ipopt", "fatrop", "sqp"}
             The NLP solver (:data:`NLP_SOLVERS`); "fatrop" solves the same NLP laid out
             stage by stage (:mod:`ocp.fatrop`), translating the `ipopt` options it shares
-            (``max_iter``, ``tol``, ...).
+            (``max_iter``, ``tol``, ...); "sqp" is the condensed active-set SQP for warm
+            starts (:mod:`ocp.sqp`: a local method, few iterations from a neighbour's
+            optimum with its multipliers), taking ``max_iter`` and ``tol`` from `ipopt`.
         fatrop : dict, optional
             fatrop's own options, passed through (with ``nlp="fatrop"``). fatrop has no
-            time limit: `max_seconds` applies to IPOPT only.
+            time limit: `max_seconds` applies to IPOPT and the SQP only.
+        sqp : dict, optional
+            The SQP's own options (with ``nlp="sqp"``, :data:`ocp.sqp.DEFAULTS`).
         scaling : bool
             Scale variables and defect rows from the bounds and the initial point
             (:mod:`ocp.scaling`; IPOPT only); the solution is returned unscaled.
@@ -397,7 +407,13 @@ class Transcription:
             raise ValueError(f"nlp must be one of {NLP_SOLVERS}, got {nlp!r}")
         if nlp == "fatrop" and (self.n_controls != 1 or scaling):
             raise ValueError("nlp='fatrop' takes piecewise-constant controls and no scaling")
+        if nlp == "sqp" and scaling:
+            raise ValueError("nlp='sqp' takes no scaling")
         w0, lam_x0, lam_g0 = self.initial_point(guess)
+        if nlp == "sqp":                    # the condensed active-set SQP: ocp.sqp
+            result, stats, seconds = sqp_backend.solve(self, w0, lam_x0, lam_g0, ipopt, sqp,
+                                                       verbose, max_seconds)
+            return self._finish(self._make_solution(result, stats, w0, seconds), verify)
         if nlp == "fatrop":                 # the stage-wise layout and its maps: ocp.fatrop
             result, stats, seconds = fatrop_backend.solve(self, w0, lam_x0, lam_g0, ipopt, fatrop,
                                                           verbose, max_seconds)

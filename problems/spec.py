@@ -19,7 +19,9 @@ from fluid_ocp.models.parameters import NAMES, ParameterError, Parameters, named
 
 KINDS = ("transfer", "hold", "hold-longest")
 METHODS = ("multiple-shooting", "collocation")
-NLP_SOLVERS = ("ipopt", "fatrop")   # ocp.transcription.NLP_SOLVERS (solver.nlp)
+# solver.nlp: ocp.transcription.NLP_SOLVERS but "sqp", a local method for starts with multipliers
+# (Python API), which a problem file cannot give
+NLP_SOLVERS = ("ipopt", "fatrop")
 SCHEMES = ("legendre", "radau")
 
 

@@ -1,0 +1,143 @@
+"""The condensed active-set SQP (ocp.sqp): IPOPT's optima in a few iterations from a warm start.
+
+The SQP is a local method: on a convex problem it is exact from any start (one QP), on the
+others it is started near an optimum, which is what sweeps and refinement give it. Each test
+compares it with IPOPT on one transcription.
+"""
+from dataclasses import replace
+
+import casadi as ca
+import numpy as np
+import pytest
+from ocp_cases import (METHODS, brachistochrone, bryson_denham, linear_quadratic,
+                       min_time_double_integrator)
+
+from fluid_ocp import ocp
+from fluid_ocp.ocp import sqp
+
+SAME = 1e-6       # relative agreement of the two solvers' optima (both stop at a 1e-8 residual)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_sqp_solves_the_linear_quadratic_problem_in_one_step_with_ipopt_costates(method):
+    """A convex QP: the first QP step is the optimum, from the cold start and zero multipliers."""
+    tr = ocp.make_transcription(linear_quadratic(), method, 20)
+    ipopt, qp = tr.solve(), tr.solve(nlp="sqp")
+    assert qp.status == "solved" and qp.stats["iterations"] == 1, qp.return_status
+    assert abs(qp.objective - ipopt.objective) <= SAME * abs(ipopt.objective)
+    scale = np.max(np.abs(ipopt.costate))
+    assert np.max(np.abs(qp.costate - ipopt.costate)) <= 1e-4 * scale
+
+
+def test_sqp_keeps_a_boundary_row_that_couples_both_ends():
+    """x(tf) = x(0) / 2 is a general row of the condensed QP (not a bound): held to 1e-10."""
+    pr = linear_quadratic()
+    x0, xf, tf, p = ca.SX.sym("x0"), ca.SX.sym("xf"), ca.SX.sym("tf"), ca.SX.sym("p", 0)
+    coupled = ca.Function("boundary", [x0, xf, tf, p], [xf - 0.5 * x0])
+    problem = ocp.OCP(pr.dynamics, 1.0, x0_lb=1.0, x0_ub=1.0, lagrange=pr.lagrange,
+                      boundary=coupled, r_lb=0.0, r_ub=0.0)
+    tr = ocp.make_transcription(problem, "multiple-shooting", 10)
+    ipopt, qp = tr.solve(), tr.solve(nlp="sqp")
+    assert qp.status == "solved", qp.return_status
+    assert abs(qp.objective - ipopt.objective) <= SAME * abs(ipopt.objective)
+    assert abs(qp.x[-1, 0] - 0.5) <= 1e-10
+    np.testing.assert_allclose(qp.costate, ipopt.costate, atol=1e-6 * np.max(np.abs(ipopt.costate)))
+
+
+CASES = {
+    "min-time-di": (min_time_double_integrator, None),
+    "bryson-denham": (bryson_denham, None),
+    "brachistochrone": (brachistochrone, lambda pr: ocp.simulate_guess(pr, lambda t: [0.8], tf=3.0)),
+}
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_sqp_returns_to_ipopt_optimum_from_a_perturbed_warm_start(case, method):
+    """IPOPT's solution, every variable moved by 1e-3 of its size (bounds kept), multipliers kept."""
+    make, start = CASES[case]
+    problem = make()
+    tr = ocp.make_transcription(problem, method, 30)
+    ipopt = tr.solve(None if start is None else start(problem))
+    assert ipopt.status == "solved"
+    warm = ocp.from_solution(ipopt)
+    rng = np.random.default_rng(1)
+    w = np.clip(warm.w * (1 + 1e-3 * rng.standard_normal(warm.w.size)), tr.lbw, tr.ubw)
+    qp = tr.solve(replace(warm, w=w), nlp="sqp")
+    assert qp.status == "solved", qp.return_status
+    assert qp.stats["iterations"] <= 6
+    assert abs(qp.objective - ipopt.objective) <= SAME * abs(ipopt.objective)
+
+
+def test_sqp_follows_the_gamma_sweep_of_a_named_transfer():
+    """transfer-circle, N = 50, one RK4 step: Gamma -1 (IPOPT, cold) -> -0.9 -> -0.8 by the SQP.
+
+    Each point ends at IPOPT's optimum from the same start (3.207193, 3.357848), in 4 SQP
+    iterations against IPOPT's 10 (``python benchmarks/fatrop_split.py --sweep 21``).
+    """
+    from fluid_ocp.problems import load_problem
+    from fluid_ocp.problems.build import build
+
+    def transcription(gamma):
+        built = build(load_problem("transfer-circle").with_overrides({"parameters.Gamma": gamma}))
+        return built, ocp.make_transcription(built.problem, "multiple-shooting", 50, substeps=1)
+
+    built, tr = transcription(-1.0)
+    guess = ocp.from_solution(tr.solve(built.guess, verify=False))
+    for gamma in (-0.9, -0.8):
+        _, tr = transcription(gamma)
+        ipopt, qp = tr.solve(guess), tr.solve(guess, nlp="sqp")
+        assert qp.status == "solved", qp.return_status
+        assert qp.stats["iterations"] <= 5 < ipopt.stats["iterations"]
+        assert abs(qp.objective - ipopt.objective) <= SAME * abs(ipopt.objective)
+        # the independent re-simulation sees the same trajectory (its RK4-step error, not 0)
+        for key in ("max_defect", "terminal_violation"):
+            assert abs(qp.verification[key] - ipopt.verification[key]) <= 1e-7, key
+        guess = ocp.from_solution(qp)
+
+
+def test_sqp_iteration_limit_is_a_status():
+    """The brachistochrone (nonlinear) is not solved in one step from its sliding start."""
+    problem = brachistochrone()
+    sol = ocp.make_transcription(problem, "collocation", 20).solve(
+        ocp.simulate_guess(problem, lambda t: [0.8], tf=3.0), nlp="sqp", ipopt={"max_iter": 1})
+    assert sol.status == "iteration_limit" and not sol.success
+    assert sol.return_status == "sqp: iteration limit" and np.isnan(sol.objective)
+
+
+def test_sqp_non_finite_start_is_a_failed_result():
+    nan_start = ocp.Guess(state=lambda t: np.full((np.size(t), 2), np.nan),
+                          control=lambda t: np.zeros((np.size(t), 1)), tf=1.0)
+    sol = ocp.make_transcription(bryson_denham(), "multiple-shooting", 10).solve(nan_start, nlp="sqp")
+    assert sol.status == "failed" and "non-finite" in sol.return_status
+    assert np.isnan(sol.objective)
+
+
+def test_bryson_denham_is_one_sqp_step():
+    """Linear dynamics, quadratic cost, a state bound: a convex QP, solved by its first QP."""
+    tr = ocp.make_transcription(bryson_denham(), "collocation", 20)
+    ipopt, qp = tr.solve(), tr.solve(nlp="sqp")
+    assert qp.status == "solved" and qp.stats["iterations"] == 1
+    assert abs(qp.objective - ipopt.objective) <= SAME * abs(ipopt.objective)
+
+
+def test_multistart_goes_on_after_sqp_failures():
+    sol = ocp.solve(brachistochrone(), intervals=15, starts=3, nlp="sqp", ipopt={"max_iter": 1})
+    assert len(sol.multistart["statuses"]) == 3
+    assert set(sol.multistart["statuses"]) <= {"iteration_limit", "failed"}
+
+
+def test_unknown_sqp_option_is_refused_by_name():
+    tr = ocp.make_transcription(linear_quadratic(), "multiple-shooting", 5)
+    with pytest.raises(ValueError, match="unknown sqp option.*'maxiter'"):
+        tr.solve(nlp="sqp", sqp={"maxiter": 3})
+
+
+def test_kkt_residual_sees_a_multiplier_of_the_wrong_sign():
+    """At its lower bound a variable's multiplier must be <= 0 (CasADi's sign): +0.3 is off by 0.3."""
+    lbw, ubw = np.array([0.0]), np.array([1.0])
+    args = dict(jac=np.zeros((0, 1)), g=np.zeros(0), lam_g=np.zeros(0), lbw=lbw, ubw=ubw,
+                lbg=np.zeros(0), ubg=np.zeros(0))
+    w = np.array([0.0])
+    assert sqp.kkt_residual(np.array([0.3]), w=w, lam_x=np.array([-0.3]), **args) == 0.0
+    assert sqp.kkt_residual(np.array([-0.3]), w=w, lam_x=np.array([0.3]), **args) == pytest.approx(0.3)

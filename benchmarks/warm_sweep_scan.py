@@ -2,7 +2,7 @@
 
 Run: python benchmarks/warm_sweep_scan.py [--problem transfer-circle] [--gamma -1:1:21]
      [--intervals 50] [--predictor none tf secant newton] [--ipopt JSON ...]
-     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]] [--trace K] [--oracle]
+     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]] [--trace K] [--oracle] [--nlp ipopt sqp]
 
 The chain of ``python benchmarks/fatrop_split.py --sweep``: multiple shooting with one RK4 step
 per interval, compiled kernels, the first point solved cold from the problem file's start and
@@ -12,6 +12,9 @@ dictionary, ``{}`` = the defaults). For each predictor and option set it prints 
 iterations per warm point (mean, median, max), the points solved, the sum of the objectives
 (a different sum: another branch was followed) and how the iterations go with the active-set
 change between neighbouring optima (``fatrop_split.active_changes``).
+
+``--nlp sqp``: the warm points solved by the engine's active-set SQP (:mod:`ocp.sqp`) instead of
+IPOPT (``--ipopt`` options other than ``max_iter`` and ``tol`` do not apply to it).
 
 Predictors of the start of point k + 1 from the solutions at k - 1 and k (the multipliers are
 point k's):
@@ -188,11 +191,11 @@ def predict(kind, tr, guess, before):
     return replace(guess, w=np.clip(tr.w_layout.pack_num(**now), tr.lbw, tr.ubw))
 
 
-def chain(trs, cold, kind, ipopt, trace=None):
+def chain(trs, cold, kind, ipopt, trace=None, nlp="ipopt"):
     guess, before, iterations, objectives, statuses, changes = from_solution(cold), None, [], [], [], []
     for point, (_, tr) in enumerate(trs[1:], start=1):
         loud = point == trace
-        sol = tr.solve(predict(kind, tr, guess, before), verify=False, verbose=loud,
+        sol = tr.solve(predict(kind, tr, guess, before), verify=False, verbose=loud, nlp=nlp,
                        ipopt={**ipopt, **({"print_level": 5} if loud else {})})
         iterations.append(sol.stats["iterations"])
         objectives.append(sol.objective)
@@ -260,6 +263,8 @@ def main(argv=None):
     ap.add_argument("--gamma", default="-1:1:21", help="START:STOP:COUNT")
     ap.add_argument("--intervals", type=int, default=50)
     ap.add_argument("--predictor", nargs="+", choices=PREDICTORS, default=["none"])
+    ap.add_argument("--nlp", nargs="+", choices=("ipopt", "sqp"), default=["ipopt"],
+                    help="the warm points' NLP solver (the first point is IPOPT's)")
     ap.add_argument("--ipopt", nargs="+", default=["{}"], help="JSON dictionaries of IPOPT options")
     ap.add_argument("--sqp", nargs="+", default=[], metavar="QPSOL:CONVEXIFY")
     ap.add_argument("--sqp-points", type=int, default=1)
@@ -281,9 +286,11 @@ def main(argv=None):
         sqp_points(trs, cold, qpsol, convexify or "regularize", args.sqp_points)
     if args.sqp:
         return
-    for kind in args.predictor:
-        for options in args.ipopt:
-            report(f"predictor {kind}, ipopt {options}", *chain(trs, cold, kind, json.loads(options), args.trace))
+    for nlp in args.nlp:
+        for kind in args.predictor:
+            for options in args.ipopt:
+                report(f"{nlp}, predictor {kind}, ipopt {options}",
+                       *chain(trs, cold, kind, json.loads(options), args.trace, nlp))
 
 
 if __name__ == "__main__":

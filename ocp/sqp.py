@@ -32,7 +32,7 @@ algorithm with an additional equality constrained phase", IMA J. Numer. Anal. 32
 It stops when the KKT residual (stationarity, constraint and bound violation, complementarity
 with multipliers of the right sign) is at most ``tol``. It is a local method without
 globalization: a diverging iterate, a failed QP or the iteration limit end it with a status,
-and the caller decides (the sweep keeps IPOPT as its fallback). The condensing is dense
+and ``Transcription.solve`` then hands over to IPOPT from the same start (option ``fallback``). The condensing is dense
 (``O(N^2)`` memory and ``O(N^3)`` work per iteration), for the grids of sweeps (N <= 100).
 """
 from __future__ import annotations
@@ -51,11 +51,14 @@ from threadpoolctl import threadpool_limits
 
 from .interrupt import interruptible
 
-__all__ = ["solve", "DEFAULTS", "OPTION_NAMES", "kkt_residual"]
+__all__ = ["solve", "options", "DEFAULTS", "OPTION_NAMES", "kkt_residual"]
 
 #: the solver's options: iteration limit, KKT tolerance, eigenvalue floor of the clipped
 #: Hessians (relative to their largest eigenvalue), bound additions per EQP, divergence factor
-DEFAULTS = {"max_iter": 30, "tol": 1e-8, "clip": 1e-8, "inner": 8, "diverge": 1e3}
+#: (of the KKT residual over the start's), and whether a failure hands over to IPOPT
+#: (``Transcription.solve``)
+DEFAULTS = {"max_iter": 30, "tol": 1e-8, "clip": 1e-8, "inner": 8, "diverge": 1e3,
+            "fallback": True}
 #: options of the engine's ``ipopt`` dictionary that mean the same here
 OPTION_NAMES = {"max_iter": "max_iter", "tol": "tol"}
 #: rows eliminated with the dynamic variables
@@ -242,7 +245,8 @@ def _qp(tr, n, m):
     return tr._solvers[key]
 
 
-def _options(ipopt: Optional[dict], sqp: Optional[dict]) -> dict:
+def options(ipopt: Optional[dict], sqp: Optional[dict]) -> dict:
+    """The SQP's options: :data:`DEFAULTS`, the shared ones of `ipopt`, then `sqp`."""
     opts = dict(DEFAULTS)
     for key, value in (ipopt or {}).items():
         if key in OPTION_NAMES:
@@ -266,7 +270,7 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
         ``t_wall_total``, ``qp_iterations`` and ``eqp_steps`` (iterations whose step was the EQP's).
     seconds : float
     """
-    opts = _options(ipopt, sqp)
+    opts = options(ipopt, sqp)
     start = time.perf_counter()
 
     cpu = time.process_time()

@@ -393,7 +393,10 @@ class Transcription:
             fatrop's own options, passed through (with ``nlp="fatrop"``). fatrop has no
             time limit: `max_seconds` applies to IPOPT and the SQP only.
         sqp : dict, optional
-            The SQP's own options (with ``nlp="sqp"``, :data:`ocp.sqp.DEFAULTS`).
+            The SQP's own options (with ``nlp="sqp"``, :data:`ocp.sqp.DEFAULTS`). When the
+            SQP fails and ``fallback`` is on (the default), IPOPT solves from the same start:
+            its solution is returned, ``stats["sqp"]`` records the SQP's attempt, and
+            ``stats["iterations"]`` and ``stats["t_solve"]`` count both.
         scaling : bool
             Scale variables and defect rows from the bounds and the initial point
             (:mod:`ocp.scaling`; IPOPT only); the solution is returned unscaled.
@@ -413,7 +416,17 @@ class Transcription:
         if nlp == "sqp":                    # the condensed active-set SQP: ocp.sqp
             result, stats, seconds = sqp_backend.solve(self, w0, lam_x0, lam_g0, ipopt, sqp,
                                                        verbose, max_seconds)
-            return self._finish(self._make_solution(result, stats, w0, seconds), verify)
+            first = self._make_solution(result, stats, w0, seconds)
+            if first.success or not sqp_backend.options(ipopt, sqp)["fallback"]:
+                return self._finish(first, verify)
+            # a local method that failed: IPOPT from the same start, both counted
+            left = None if max_seconds is None else max(max_seconds - seconds, 0.0)
+            sol = self.solve(guess, ipopt, verbose, left, verify)
+            sol.stats["sqp"] = {"status": first.status, "return_status": first.return_status,
+                                "iterations": first.stats["iterations"], "t_solve": first.stats["t_solve"]}
+            sol.stats["iterations"] += first.stats["iterations"]
+            sol.stats["t_solve"] += first.stats["t_solve"]
+            return sol
         if nlp == "fatrop":                 # the stage-wise layout and its maps: ocp.fatrop
             result, stats, seconds = fatrop_backend.solve(self, w0, lam_x0, lam_g0, ipopt, fatrop,
                                                           verbose, max_seconds)

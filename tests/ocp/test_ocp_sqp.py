@@ -100,15 +100,28 @@ def test_sqp_iteration_limit_is_a_status():
     """The brachistochrone (nonlinear) is not solved in one step from its sliding start."""
     problem = brachistochrone()
     sol = ocp.make_transcription(problem, "collocation", 20).solve(
-        ocp.simulate_guess(problem, lambda t: [0.8], tf=3.0), nlp="sqp", ipopt={"max_iter": 1})
+        ocp.simulate_guess(problem, lambda t: [0.8], tf=3.0), nlp="sqp", ipopt={"max_iter": 1},
+        sqp={"fallback": False})
     assert sol.status == "iteration_limit" and not sol.success
     assert sol.return_status == "sqp: iteration limit" and np.isnan(sol.objective)
+
+
+def test_a_failed_sqp_hands_over_to_ipopt_from_the_same_start_and_counts_both():
+    problem = brachistochrone()
+    tr = ocp.make_transcription(problem, "collocation", 20)
+    start = ocp.simulate_guess(problem, lambda t: [0.8], tf=3.0)
+    alone = tr.solve(start)
+    sol = tr.solve(start, nlp="sqp", sqp={"max_iter": 1})
+    assert sol.status == "solved" and sol.objective == alone.objective
+    assert sol.stats["sqp"]["status"] == "iteration_limit"
+    assert sol.stats["iterations"] == alone.stats["iterations"] + 1
 
 
 def test_sqp_non_finite_start_is_a_failed_result():
     nan_start = ocp.Guess(state=lambda t: np.full((np.size(t), 2), np.nan),
                           control=lambda t: np.zeros((np.size(t), 1)), tf=1.0)
-    sol = ocp.make_transcription(bryson_denham(), "multiple-shooting", 10).solve(nan_start, nlp="sqp")
+    sol = ocp.make_transcription(bryson_denham(), "multiple-shooting", 10).solve(
+        nan_start, nlp="sqp", sqp={"fallback": False})
     assert sol.status == "failed" and "non-finite" in sol.return_status
     assert np.isnan(sol.objective)
 

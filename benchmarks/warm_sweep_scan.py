@@ -2,7 +2,7 @@
 
 Run: python benchmarks/warm_sweep_scan.py [--problem transfer-circle] [--gamma -1:1:21]
      [--intervals 50] [--predictor none tf secant newton] [--ipopt JSON ...]
-     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]] [--trace K] [--oracle] [--nlp ipopt sqp]
+     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]] [--trace K] [--oracle] [--nlp ipopt sqp [--sqp-options JSON]]
 
 The chain of ``python benchmarks/fatrop_split.py --sweep``: multiple shooting with one RK4 step
 per interval, compiled kernels, the first point solved cold from the problem file's start and
@@ -14,7 +14,9 @@ iterations per warm point (mean, median, max), the points solved, the sum of the
 change between neighbouring optima (``fatrop_split.active_changes``).
 
 ``--nlp sqp``: the warm points solved by the engine's active-set SQP (:mod:`ocp.sqp`) instead of
-IPOPT (``--ipopt`` options other than ``max_iter`` and ``tol`` do not apply to it).
+IPOPT (``--ipopt`` options other than ``max_iter`` and ``tol`` do not apply to it), with the
+``--sqp-options`` JSON dictionary (:data:`ocp.sqp.DEFAULTS`, e.g. ``{"eqp": false}``: the
+convexified QP's steps only).
 
 Predictors of the start of point k + 1 from the solutions at k - 1 and k (the multipliers are
 point k's):
@@ -191,12 +193,12 @@ def predict(kind, tr, guess, before):
     return replace(guess, w=np.clip(tr.w_layout.pack_num(**now), tr.lbw, tr.ubw))
 
 
-def chain(trs, cold, kind, ipopt, trace=None, nlp="ipopt"):
+def chain(trs, cold, kind, ipopt, trace=None, nlp="ipopt", sqp=None):
     guess, before, iterations, objectives, statuses, changes = from_solution(cold), None, [], [], [], []
     for point, (_, tr) in enumerate(trs[1:], start=1):
         loud = point == trace
         sol = tr.solve(predict(kind, tr, guess, before), verify=False, verbose=loud, nlp=nlp,
-                       ipopt={**ipopt, **({"print_level": 5} if loud else {})})
+                       ipopt={**ipopt, **({"print_level": 5} if loud else {})}, sqp=sqp)
         iterations.append(sol.stats["iterations"])
         objectives.append(sol.objective)
         statuses.append(sol.status)
@@ -265,6 +267,7 @@ def main(argv=None):
     ap.add_argument("--predictor", nargs="+", choices=PREDICTORS, default=["none"])
     ap.add_argument("--nlp", nargs="+", choices=("ipopt", "sqp"), default=["ipopt"],
                     help="the warm points' NLP solver (the first point is IPOPT's)")
+    ap.add_argument("--sqp-options", default="{}", help="JSON dictionary of ocp.sqp options")
     ap.add_argument("--ipopt", nargs="+", default=["{}"], help="JSON dictionaries of IPOPT options")
     ap.add_argument("--sqp", nargs="+", default=[], metavar="QPSOL:CONVEXIFY")
     ap.add_argument("--sqp-points", type=int, default=1)
@@ -289,8 +292,10 @@ def main(argv=None):
     for nlp in args.nlp:
         for kind in args.predictor:
             for options in args.ipopt:
-                report(f"{nlp}, predictor {kind}, ipopt {options}",
-                       *chain(trs, cold, kind, json.loads(options), args.trace, nlp))
+                report(f"{nlp}, predictor {kind}, ipopt {options}" + (
+                    f", sqp {args.sqp_options}" if nlp == "sqp" else ""),
+                    *chain(trs, cold, kind, json.loads(options), args.trace, nlp,
+                           json.loads(args.sqp_options) if nlp == "sqp" else None))
 
 
 if __name__ == "__main__":

@@ -55,10 +55,11 @@ __all__ = ["solve", "options", "DEFAULTS", "OPTION_NAMES", "kkt_residual"]
 
 #: the solver's options: iteration limit, KKT tolerance, eigenvalue floor of the clipped
 #: Hessians (relative to their largest eigenvalue), bound additions per EQP, divergence factor
-#: (of the KKT residual over the start's), and whether a failure hands over to IPOPT
-#: (``Transcription.solve``)
+#: (of the KKT residual over the start's), whether a failure hands over to IPOPT
+#: (``Transcription.solve``), and whether to take the EQP's step (False: the convexified QP's,
+#: for comparison)
 DEFAULTS = {"max_iter": 30, "tol": 1e-8, "clip": 1e-8, "inner": 8, "diverge": 1e3,
-            "fallback": True}
+            "fallback": True, "eqp": True}
 #: options of the engine's ``ipopt`` dictionary that mean the same here
 OPTION_NAMES = {"max_iter": "max_iter", "tol": "tol"}
 #: rows eliminated with the dynamic variables
@@ -340,7 +341,7 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
                                **counts)
             d, mult_x, mult_a = (np.asarray(out[k].full()).ravel() for k in ("x", "lam_x", "lam_a"))
             # 4. the EQP step with the exact reduced Hessian
-            eqp = _eqp(Hr, gr, A, box, rows, d, opts["clip"], int(opts["inner"]))
+            eqp = _eqp(Hr, gr, A, box, rows, d, opts["clip"], int(opts["inner"])) if opts["eqp"] else None
             if eqp is not None:
                 d, mult_x, mult_a = eqp
                 eqp_steps += 1

@@ -154,3 +154,12 @@ def test_kkt_residual_sees_a_multiplier_of_the_wrong_sign():
     w = np.array([0.0])
     assert sqp.kkt_residual(np.array([0.3]), w=w, lam_x=np.array([-0.3]), **args) == 0.0
     assert sqp.kkt_residual(np.array([-0.3]), w=w, lam_x=np.array([0.3]), **args) == pytest.approx(0.3)
+
+
+def test_ocp_solve_passes_the_sqp_options_through():
+    """ocp.solve(..., nlp="sqp", sqp=...) reaches the SQP: an iteration limit of 1 shows."""
+    problem = brachistochrone()
+    start = ocp.simulate_guess(problem, lambda t: [0.8], tf=3.0)
+    sol = ocp.solve(problem, intervals=15, guess=start, nlp="sqp", retries=0,
+                    sqp={"max_iter": 1, "fallback": False})
+    assert sol.status == "iteration_limit" and sol.return_status == "sqp: iteration limit"

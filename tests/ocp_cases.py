@@ -71,6 +71,15 @@ def linear_quadratic(T=1.0):
     return OCP(f, T, x0_lb=1.0, x0_ub=1.0, lagrange=lagrange, name="lq")
 
 
+
+def linear_quadratic_coupled(ratio=0.5):
+    """:func:`linear_quadratic` with the boundary row x(T) = ratio x(0), coupling both ends."""
+    pr = linear_quadratic()
+    x0, xf, tf, p = ca.SX.sym("x0"), ca.SX.sym("xf"), ca.SX.sym("tf"), ca.SX.sym("p", 0)
+    coupled = ca.Function("boundary", [x0, xf, tf, p], [xf - ratio * x0])
+    return OCP(pr.dynamics, 1.0, x0_lb=1.0, x0_ub=1.0, lagrange=pr.lagrange,
+               boundary=coupled, r_lb=0.0, r_ub=0.0, name="lq-coupled")
+
 def lq_costate(t, T=1.0):
     return np.sinh(T - t) / np.cosh(T)
 
@@ -86,3 +95,26 @@ def stiff_tracking(k=10.0, T=2.0):
     lagrange = ca.Function("L", [x, u, p], [(x - 1) ** 2 + 0.1 * u**2])
     return OCP(f, T, x0_lb=1.5, x0_ub=1.5, u_lb=-2, u_ub=2, lagrange=lagrange, name="stiff")
 
+
+
+def _sliding_start(problem):
+    """The brachistochrone's start: the default straight line is singular for shooting (v = 0
+    everywhere), so slide with a constant control."""
+    from fluid_ocp import ocp
+
+    return ocp.simulate_guess(problem, lambda t: [0.8], tf=3.0)
+
+
+#: the engine's known-optima problems: name -> (problem factory, start from the problem or None)
+KNOWN_OPTIMA = {
+    "min-time-di": (min_time_double_integrator, None),
+    "bryson-denham": (bryson_denham, None),
+    "brachistochrone": (brachistochrone, _sliding_start),
+}
+
+
+def known_case(name):
+    """(problem, start or None) of :data:`KNOWN_OPTIMA`'s entry `name`."""
+    make, start = KNOWN_OPTIMA[name]
+    problem = make()
+    return problem, None if start is None else start(problem)

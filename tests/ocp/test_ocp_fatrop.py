@@ -9,8 +9,8 @@ from dataclasses import replace
 import casadi as ca
 import numpy as np
 import pytest
-from ocp_cases import (METHODS, brachistochrone, bryson_denham, linear_quadratic,
-                       min_time_double_integrator)
+from ocp_cases import (KNOWN_OPTIMA, METHODS, bryson_denham, known_case, linear_quadratic,
+                       linear_quadratic_coupled, min_time_double_integrator)
 
 from fluid_ocp import ocp
 from fluid_ocp.ocp import codegen
@@ -24,20 +24,11 @@ def _both(problem, method, n, guess=None, **solve):
     return tr.solve(guess, **solve), tr.solve(guess, nlp="fatrop", **solve)
 
 
-CASES = {
-    "min-time-di": (min_time_double_integrator, None),
-    "bryson-denham": (bryson_denham, None),
-    # the default straight-line start is singular for shooting (v = 0 everywhere): slide
-    "brachistochrone": (brachistochrone, lambda pr: ocp.simulate_guess(pr, lambda t: [0.8], tf=3.0)),
-}
-
-
 @pytest.mark.parametrize("method", METHODS)
-@pytest.mark.parametrize("case", sorted(CASES))
+@pytest.mark.parametrize("case", sorted(KNOWN_OPTIMA))
 def test_fatrop_reaches_ipopt_optimum_on_known_optima(case, method):
-    make, start = CASES[case]
-    problem = make()
-    ipopt, fatrop = _both(problem, method, 30, None if start is None else start(problem))
+    problem, start = known_case(case)
+    ipopt, fatrop = _both(problem, method, 30, start)
     assert ipopt.status == "solved" and fatrop.status == "solved", fatrop.return_status
     assert abs(fatrop.objective - ipopt.objective) <= SAME * abs(ipopt.objective)
 
@@ -95,11 +86,7 @@ def test_fatrop_iteration_limit_is_a_status():
 
 def test_fatrop_unsupported_structure_is_a_failed_result():
     """A boundary condition coupling x(0) and x(tf) has no stage: a status, not a raise."""
-    pr = linear_quadratic()
-    x0, xf, tf, p = ca.SX.sym("x0"), ca.SX.sym("xf"), ca.SX.sym("tf"), ca.SX.sym("p", 0)
-    coupled = ca.Function("boundary", [x0, xf, tf, p], [xf - 0.5 * x0])
-    problem = ocp.OCP(pr.dynamics, 1.0, x0_lb=1.0, x0_ub=1.0, lagrange=pr.lagrange,
-                      boundary=coupled, r_lb=0.0, r_ub=0.0)
+    problem = linear_quadratic_coupled()
     sol = ocp.make_transcription(problem, "multiple-shooting", 10).solve(nlp="fatrop")
     assert sol.status == "failed" and "couples" in sol.return_status
     assert np.isnan(sol.objective)

@@ -6,11 +6,11 @@ compares it with IPOPT on one transcription.
 """
 from dataclasses import replace
 
-import casadi as ca
 import numpy as np
 import pytest
-from ocp_cases import (METHODS, brachistochrone, bryson_denham, linear_quadratic,
-                       min_time_double_integrator)
+from ocp_cases import (KNOWN_OPTIMA, METHODS, brachistochrone, bryson_denham, known_case,
+                       linear_quadratic,
+                       linear_quadratic_coupled)
 
 from fluid_ocp import ocp
 from fluid_ocp.ocp import sqp
@@ -31,11 +31,7 @@ def test_sqp_solves_the_linear_quadratic_problem_in_one_step_with_ipopt_costates
 
 def test_sqp_keeps_a_boundary_row_that_couples_both_ends():
     """x(tf) = x(0) / 2 is a general row of the condensed QP (not a bound): held to 1e-10."""
-    pr = linear_quadratic()
-    x0, xf, tf, p = ca.SX.sym("x0"), ca.SX.sym("xf"), ca.SX.sym("tf"), ca.SX.sym("p", 0)
-    coupled = ca.Function("boundary", [x0, xf, tf, p], [xf - 0.5 * x0])
-    problem = ocp.OCP(pr.dynamics, 1.0, x0_lb=1.0, x0_ub=1.0, lagrange=pr.lagrange,
-                      boundary=coupled, r_lb=0.0, r_ub=0.0)
+    problem = linear_quadratic_coupled()
     tr = ocp.make_transcription(problem, "multiple-shooting", 10)
     ipopt, qp = tr.solve(), tr.solve(nlp="sqp")
     assert qp.status == "solved", qp.return_status
@@ -44,21 +40,13 @@ def test_sqp_keeps_a_boundary_row_that_couples_both_ends():
     np.testing.assert_allclose(qp.costate, ipopt.costate, atol=1e-6 * np.max(np.abs(ipopt.costate)))
 
 
-CASES = {
-    "min-time-di": (min_time_double_integrator, None),
-    "bryson-denham": (bryson_denham, None),
-    "brachistochrone": (brachistochrone, lambda pr: ocp.simulate_guess(pr, lambda t: [0.8], tf=3.0)),
-}
-
-
 @pytest.mark.parametrize("method", METHODS)
-@pytest.mark.parametrize("case", sorted(CASES))
+@pytest.mark.parametrize("case", sorted(KNOWN_OPTIMA))
 def test_sqp_returns_to_ipopt_optimum_from_a_perturbed_warm_start(case, method):
     """IPOPT's solution, every variable moved by 1e-3 of its size (bounds kept), multipliers kept."""
-    make, start = CASES[case]
-    problem = make()
+    problem, start = known_case(case)
     tr = ocp.make_transcription(problem, method, 30)
-    ipopt = tr.solve(None if start is None else start(problem))
+    ipopt = tr.solve(start)
     assert ipopt.status == "solved"
     warm = ocp.from_solution(ipopt)
     rng = np.random.default_rng(1)

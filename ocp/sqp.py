@@ -142,11 +142,9 @@ def _near(value, bound):
 
 
 def _wrong_sign(mult, value, bounds, rtol=1e-8):
-    """A multiplier pulling a bound the wrong way (> 0 needs the upper bound, < 0 the lower)."""
-    lo, hi = bounds
+    """A multiplier pulling a bound the wrong way (:func:`_sign_error` above `rtol` x its size)."""
     tol = rtol * (1.0 + np.abs(mult).max(initial=0.0))
-    free = lo < hi
-    return bool(np.any(free & (((mult > tol) & ~_near(value, hi)) | ((mult < -tol) & ~_near(value, lo)))))
+    return bool(np.max(_sign_error(mult, value, *bounds), initial=0.0) > tol)
 
 
 def _eqp(Hr, gr, A, box, rows, d, clip, inner):

@@ -151,3 +151,17 @@ def test_ocp_solve_passes_the_sqp_options_through():
     sol = ocp.solve(problem, intervals=15, guess=start, nlp="sqp", retries=0,
                     sqp={"max_iter": 1, "fallback": False})
     assert sol.status == "iteration_limit" and sol.return_status == "sqp: iteration limit"
+
+
+def test_sqp_on_casadi_derivatives_equals_the_structured_ones():
+    """derivatives="casadi" (CasADi's AD of the whole NLP) takes the same steps: same optimum."""
+    problem, start = known_case("brachistochrone")
+    results = []
+    for derivatives in ("structured", "casadi"):
+        tr = ocp.make_transcription(problem, "multiple-shooting", 20, derivatives=derivatives)
+        warm = ocp.from_solution(tr.solve(start))
+        w = np.clip(warm.w * (1 + 1e-3 * np.cos(np.arange(warm.w.size))), tr.lbw, tr.ubw)
+        results.append(tr.solve(replace(warm, w=w), nlp="sqp", sqp={"fallback": False}))
+    assert all(r.status == "solved" for r in results)
+    assert results[0].stats["iterations"] == results[1].stats["iterations"]
+    assert abs(results[0].objective - results[1].objective) <= 1e-10 * abs(results[0].objective)

@@ -38,6 +38,7 @@ and ``Transcription.solve`` then hands over to IPOPT from the same start (option
 from __future__ import annotations
 
 import contextlib
+import io
 import os
 import sys
 import time
@@ -220,14 +221,15 @@ class _Condensed:
 
 @contextlib.contextmanager
 def _silent_stdout():
-    """Send the process's C-level stdout to /dev/null: qpOASES prints its licence banner each
-    time a solver is constructed, whatever its ``printLevel``."""
+    """Swallow stdout, Python's and the process's: qpOASES prints its licence banner each time
+    a solver is constructed, whatever its ``printLevel`` (through CasADi's stream, which writes
+    to Python's ``sys.stdout``, or to file descriptor 1)."""
     sys.stdout.flush()
     saved = os.dup(1)
     try:
-        with open(os.devnull, "w") as null:
+        with open(os.devnull, "w") as null, contextlib.redirect_stdout(io.StringIO()):
             os.dup2(null.fileno(), 1)
-        yield
+            yield
     finally:
         os.dup2(saved, 1)
         os.close(saved)

@@ -44,8 +44,9 @@ __all__ = ["Transcription", "DERIVATIVES", "NLP_SOLVERS", "default_compile", "co
 #: How IPOPT's derivatives are formed: from the interval's own derivatives ("structured",
 #: see :mod:`ocp.derivatives`) or by CasADi's AD of the whole NLP ("casadi").
 DERIVATIVES = ("structured", "casadi")
-#: NLP solvers of :meth:`Transcription.solve`: IPOPT on the engine's layout, or fatrop on the
-#: same NLP laid out stage by stage (:mod:`ocp.fatrop`).
+#: NLP solvers of :meth:`Transcription.solve`: IPOPT on the engine's layout, fatrop on the
+#: same NLP laid out stage by stage (:mod:`ocp.fatrop`), or the condensed active-set SQP for
+#: warm starts (:mod:`ocp.sqp`).
 NLP_SOLVERS = ("ipopt", "fatrop", "sqp")
 
 

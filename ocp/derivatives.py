@@ -202,13 +202,7 @@ def forget() -> None:
 
 def _block_index(layout, name: str) -> np.ndarray:
     """Global indices of a layout block, shape = block shape (column-major storage)."""
-    start = 0
-    for key in layout.names:
-        rows, cols = layout.shapes[key]
-        if key == name:
-            return start + np.arange(rows * cols).reshape(cols, rows).T
-        start += rows * cols
-    raise KeyError(name)
+    return layout.indices()[name]
 
 
 def _assembly(rows, cols, src, scale, shape, n_src):

@@ -199,7 +199,7 @@ class StageNLP:
                    + [ngf + (0 if bnd_at_start else nr)])
 
         # ---- index maps (the same assembly applied to engine indices)
-        wi = {k: v.astype(int) for k, v in tr.w_layout.unpack_num(np.arange(tr.w_layout.size)).items()}
+        wi = tr.w_layout.indices()
         tf_col = np.full((ntf, n + 1), wi["tf"][0, 0] if ntf else 0, int)
         Wi = np.vstack([wi["X"][:, :n], tf_col[:, :n], wi["U"], wi["Z"]])
         Si_N = np.concatenate([wi["X"][:, n], tf_col[:, n]])
@@ -208,7 +208,7 @@ class StageNLP:
         primary[nx:ns, 1:] = False
         self.w_primary = np.concatenate([primary.ravel(order="F"), np.r_[np.ones(nx, bool),
                                                                            np.zeros(ntf, bool)]])
-        gi = {k: v.astype(int) for k, v in tr.g_layout.unpack_num(np.arange(tr.g_layout.size)).items()}
+        gi = tr.g_layout.indices()
         sign = np.ones((stages.shape[0], n))
         sign[:nd, :] = -1.0
         Gi = np.vstack([gi["defect"], np.full((ntf, n), -1, int), gi["collocation"], gi["path"]])

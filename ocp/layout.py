@@ -46,6 +46,16 @@ class Layout:
         out = out if isinstance(out, (list, tuple)) else [out]
         return {key: np.array(val).reshape(self.shapes[key]) for key, val in zip(self.names, out)}
 
+    def indices(self) -> Dict[str, np.ndarray]:
+        """Each block's positions in the flat vector (read-only integer arrays of the block's
+        shape; computed once)."""
+        if getattr(self, "_indices", None) is None:
+            self._indices = {key: np.rint(val).astype(int)
+                             for key, val in self.unpack_num(np.arange(self.size)).items()}
+            for block in self._indices.values():
+                block.setflags(write=False)
+        return self._indices
+
     def pack_num(self, **blocks) -> np.ndarray:
         """Pack numeric blocks (broadcast to their shapes) into a flat vector."""
         args = []

@@ -42,7 +42,7 @@ import io
 import os
 import sys
 import time
-from typing import Dict, Optional
+from typing import Optional
 
 import casadi as ca
 import numpy as np
@@ -65,10 +65,6 @@ DEFAULTS = {"max_iter": 30, "tol": 1e-8, "clip": 1e-8, "inner": 8, "diverge": 1e
 OPTION_NAMES = {"max_iter": "max_iter", "tol": "tol"}
 #: rows eliminated with the dynamic variables
 DYNAMIC_ROWS = ("defect", "collocation")
-
-
-def _indices(layout) -> Dict[str, np.ndarray]:
-    return {k: v.astype(int) for k, v in layout.unpack_num(np.arange(layout.size, dtype=float)).items()}
 
 
 class _Derivatives:
@@ -209,7 +205,7 @@ class _Condensed:
     """The partition of a transcription's variables and rows for condensing."""
 
     def __init__(self, tr):
-        wi, gi = _indices(tr.w_layout), _indices(tr.g_layout)
+        wi, gi = tr.w_layout.indices(), tr.g_layout.indices()
         self.D = np.concatenate([wi["X"][:, 1:].ravel(order="F"), wi["Z"].ravel(order="F")])
         self.I = np.setdiff1d(np.arange(tr.w_layout.size), self.D)
         self.R = np.concatenate([gi[name].ravel(order="F") for name in DYNAMIC_ROWS if name in gi])

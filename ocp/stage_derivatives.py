@@ -340,10 +340,10 @@ class StageDerivatives:
         row_of[stage.g_index[stage.g_mapped]] = np.flatnonzero(stage.g_mapped)
         sign_of = np.ones(tr.g_layout.size)
         sign_of[stage.g_index[stage.g_mapped]] = stage.g_sign[stage.g_mapped]
-        gl = tr.g_layout.unpack_num(np.arange(tr.g_layout.size))
-        r_engine = np.vstack([gl["defect"], gl["collocation"], gl["path"]]).astype(int)
+        gl = tr.g_layout.indices()
+        r_engine = np.vstack([gl["defect"], gl["collocation"], gl["path"]])
         r_index, r_sign = row_of[r_engine], sign_of[r_engine]
-        r_end_index = row_of[np.concatenate([gl["path_final"].ravel(), gl["boundary"].ravel()]).astype(int)]
+        r_end_index = row_of[np.concatenate([gl["path_final"].ravel(), gl["boundary"].ravel()])]
         copy_rows = np.flatnonzero(~stage.g_mapped)      # tf_{k+1} - tf_k, stage k
         self.r_index, self.r_sign, self.r_end_index = r_index, r_sign, r_end_index
 

@@ -66,6 +66,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from fatrop_split import active_changes, changes_summary  # noqa: E402
 from fluid_ocp import ocp  # noqa: E402
 from fluid_ocp.ocp.guess import from_solution  # noqa: E402
+from fluid_ocp.ocp.sqp import kkt_residual  # noqa: E402
 from fluid_ocp.problems import load_problem  # noqa: E402
 from fluid_ocp.problems.build import build  # noqa: E402
 
@@ -134,18 +135,15 @@ def newton_predictor(tr, guess):
 
 
 def start_residual(tr, guess):
-    """max(|grad f + J' lam_g + lam_x|, |g - lbg| on equality rows, bound violation) at `guess`."""
+    """The KKT residual of `tr` at `guess` (:func:`ocp.sqp.kkt_residual`: stationarity, row and
+    bound violation, complementarity)."""
     if getattr(tr, "_scan_residual", None) is None:
         nlp = tr.nlp
         tr._scan_residual = ca.Function("residual", [nlp["x"], nlp["p"]], [
             nlp["g"], ca.gradient(nlp["f"], nlp["x"]), ca.jacobian(nlp["g"], nlp["x"])])
     w, lam_x, lam_g = (np.asarray(v, float) for v in (guess.w, guess.lam_x, guess.lam_g))
     g, grad_f, jac = (v.full() for v in tr._scan_residual(w, tr.problem.p))
-    g = g.ravel()
-    stationarity = grad_f.ravel() + jac.T @ lam_g + lam_x
-    rows = tr.lbg == tr.ubg
-    violation = np.concatenate([np.abs(g - tr.lbg)[rows], np.maximum(0, tr.lbw - w), np.maximum(0, w - tr.ubw)])
-    return float(max(np.abs(stationarity).max(), violation.max()))
+    return kkt_residual(grad_f.ravel(), jac, g.ravel(), w, lam_g, lam_x, tr.lbw, tr.ubw, tr.lbg, tr.ubg)
 
 
 def oracle_settings():

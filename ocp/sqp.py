@@ -231,6 +231,14 @@ def _silent_stdout():
         os.close(saved)
 
 
+def _prepared(tr):
+    """The partition and the derivative Functions of `tr`, built once per transcription."""
+    key = ("sqp-prepared",)
+    if key not in tr._solvers:
+        tr._solvers[key] = (_Condensed(tr), _Derivatives(tr))
+    return tr._solvers[key]
+
+
 def _qp(tr, n, m):
     """qpOASES for the condensed QP (n variables, m rows), cached on the transcription."""
     key = ("sqp-qp", n, m)
@@ -279,7 +287,7 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
         return result, stats, seconds
 
     try:
-        part = _Condensed(tr)
+        part, derivatives = _prepared(tr)
     except ValueError as err:
         return stopped(f"unsupported structure: {err}", "failed")
     lbw, ubw, lbg, ubg = tr.lbw, tr.ubw, tr.lbg, tr.ubg
@@ -289,7 +297,6 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
     if not (np.all(np.isfinite(w)) and np.all(np.isfinite(lam_x)) and np.all(np.isfinite(lam_g))):
         return stopped("non-finite start", "failed")
     D, I, R, O, bD = part.D, part.I, part.R, part.O, part.bounded_D
-    derivatives = _Derivatives(tr)
     qp_iterations, eqp_steps = 0, 0
     # one BLAS thread: the dense matrices are small (a hundred or so rows), and threaded BLAS
     # on them took 25 ms per iteration instead of 10 (N = 50, 2 cores)

@@ -173,7 +173,8 @@ class Transcription:
         self._build_layouts()
         self._build_nlp()
         self._build_bounds()
-        self._solvers: Dict[str, ca.Function] = {}
+        # solvers and backends' prepared pieces (IPOPT by options, fatrop, the SQP's QP), by key
+        self._solvers: Dict[object, object] = {}
         self._hamiltonian_function: Optional[ca.Function] = None
         self.build_seconds = time.perf_counter() - start
 

@@ -52,7 +52,7 @@ from threadpoolctl import threadpool_limits
 
 from .interrupt import interruptible
 
-__all__ = ["solve", "options", "DEFAULTS", "OPTION_NAMES", "kkt_residual"]
+__all__ = ["solve", "options", "DEFAULTS", "OPTION_NAMES", "COUNTS", "kkt_residual"]
 
 #: the solver's options: iteration limit, KKT tolerance, eigenvalue floor of the clipped
 #: Hessians (relative to their largest eigenvalue), bound additions per EQP, divergence factor
@@ -63,6 +63,8 @@ DEFAULTS = {"max_iter": 30, "tol": 1e-8, "clip": 1e-8, "inner": 8, "diverge": 1e
             "fallback": True, "eqp": True}
 #: options of the engine's ``ipopt`` dictionary that mean the same here
 OPTION_NAMES = {"max_iter": "max_iter", "tol": "tol"}
+#: the SQP's own counts, kept in ``Solution.stats``
+COUNTS = ("qp_solves", "qp_iterations", "eqp_steps", "kkt_residual")
 #: rows eliminated with the dynamic variables
 DYNAMIC_ROWS = ("defect", "collocation")
 
@@ -84,15 +86,25 @@ class _Derivatives:
             hess = ca.hessian(lam_f * nlp["f"] + ca.dot(lam_g, nlp["g"]), x)[0]
             self.hess_lag = ca.Function("hess_lag", [x, p, lam_f, lam_g], [ca.triu(hess)])
         self.p = tr.problem.p
+        # the nonzeros' positions, once: DM.full() of a large sparse DM is slow (2.4 ms for the
+        # Jacobian at N = 50), and so are scipy's conversions (0.2-0.3 ms each)
+        self.jac_rows, self.jac_cols = (np.asarray(v, int) for v in
+                                        self.jac_g.sparsity_out(1).get_triplet())
+        self.jac_shape = self.jac_g.sparsity_out(1).shape
+        rows, cols = (np.asarray(v, int) for v in self.hess_lag.sparsity_out(0).get_triplet())
+        off = rows != cols                  # the upper triangle, mirrored below the diagonal
+        self.hess_pattern = (np.concatenate([rows, cols[off]]), np.concatenate([cols, rows[off]]), off)
+        self.hess_shape = self.hess_lag.sparsity_out(0).shape
 
     def __call__(self, w, lam_g):
         f, grad = self.grad_f(w, self.p)
         g, jac = self.jac_g(w, self.p)
-        upper = self.hess_lag(w, self.p, 1.0, lam_g).sparse()
-        hess = (upper + upper.T - sp.diags(upper.diagonal())).tocsr()
-        # through scipy's sparse matrices: DM.full() of a large sparse DM is slow
-        return (float(f), np.asarray(grad.sparse().toarray()).ravel(),
-                np.asarray(g.sparse().toarray()).ravel(), jac.sparse().toarray(), hess)
+        upper = np.asarray(self.hess_lag(w, self.p, 1.0, lam_g).nonzeros())
+        rows, cols, off = self.hess_pattern
+        hess = sp.csr_matrix((np.concatenate([upper, upper[off]]), (rows, cols)), shape=self.hess_shape)
+        dense_jac = np.zeros(self.jac_shape)
+        dense_jac[self.jac_rows, self.jac_cols] = jac.nonzeros()
+        return float(f), grad.full().ravel(), g.full().ravel(), dense_jac, hess
 
 
 def _sign_error(mult, value, lo, hi):
@@ -144,18 +156,27 @@ def _wrong_sign(mult, value, bounds, rtol=1e-8):
     return bool(np.max(_sign_error(mult, value, *bounds), initial=0.0) > tol)
 
 
-def _eqp(Hr, gr, A, box, rows, d, clip, inner):
-    """The EQP step on the QP's active set from its solution `d`, adding blocking bounds.
+def _wrong_signs(d, lam_x, lam_a, A, box, rows):
+    return _wrong_sign(lam_x, d, box) or _wrong_sign(lam_a, A @ d, rows)
 
-    `box` = (lo, hi) of d, `rows` = (lo, hi) of A d. Returns (d, bound multipliers, row
-    multipliers) or None (no step taken: the QP's own point and multipliers stand).
+
+def _active(d, A, box, rows):
+    """The active set at `d`: bounds of d held, rows of A d held, and which rows at their upper."""
+    ad = A @ d
+    return (_near(d, box[0]) | _near(d, box[1]), _near(ad, rows[0]) | _near(ad, rows[1]),
+            np.abs(ad - rows[1]) < np.abs(ad - rows[0]))
+
+
+def _eqp(Hr, gr, A, box, rows, d, active, clip, inner):
+    """The EQP step on an active set from a point `d` that holds it, adding blocking bounds.
+
+    `box` = (lo, hi) of d, `rows` = (lo, hi) of A d, `active` as :func:`_active`. Returns
+    (d, bound multipliers, row multipliers, the active set) or None (no step: the QP's own
+    point and multipliers stand).
     """
     lo_x, hi_x = box
     lo_a, hi_a = rows
-    act_x = _near(d, lo_x) | _near(d, hi_x)
-    ad = A @ d
-    act_a = _near(ad, lo_a) | _near(ad, hi_a)
-    at_hi_a = np.abs(ad - hi_a) < np.abs(ad - lo_a)
+    act_x, act_a, at_hi_a = active
     cur = d.copy()
     for _ in range(inner):
         free = ~act_x
@@ -189,9 +210,9 @@ def _eqp(Hr, gr, A, box, rows, d, clip, inner):
             # QP's are right: then the QP's step stands. (Otherwise a wrong sign is the EQP's
             # news that a bound should go, which the next QP acts on.)
             degenerate = a_free.shape[0] > 0 and np.linalg.matrix_rank(a_free) < a_free.shape[0]
-            if degenerate and (_wrong_sign(lam_x, step, box) or _wrong_sign(lam_a, A @ step, rows)):
+            if degenerate and _wrong_signs(step, lam_x, lam_a, A, box, rows):
                 return None
-            return step, lam_x, lam_a
+            return step, lam_x, lam_a, (act_x, act_a, at_hi_a)
         t = max(t, 0.0)                # go to the first blocking bound, hold it, solve again
         cur = cur + t * delta
         hit_x, hit_a = t_x <= t + 1e-12, t_a <= t + 1e-12
@@ -272,7 +293,8 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
         ``{"x", "f", "lam_x", "lam_g"}`` in the engine's layout (None when no iterate exists).
     stats : dict
         ``iter_count``, ``return_status`` ("sqp: ..."), ``status`` (the engine's string),
-        ``t_wall_total``, ``qp_iterations`` and ``eqp_steps`` (iterations whose step was the EQP's).
+        ``t_wall_total``, ``t_proc_total``, ``qp_solves``, ``qp_iterations`` (qpOASES's),
+        ``eqp_steps`` (iterations whose step was the EQP's) and ``kkt_residual``.
     seconds : float
     """
     opts = options(ipopt, sqp)
@@ -297,7 +319,7 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
     if not (np.all(np.isfinite(w)) and np.all(np.isfinite(lam_x)) and np.all(np.isfinite(lam_g))):
         return stopped("non-finite start", "failed")
     D, I, R, O, bD = part.D, part.I, part.R, part.O, part.bounded_D
-    qp_iterations, eqp_steps = 0, 0
+    qp_solves, qp_iterations, eqp_steps, held = 0, 0, 0, None
     # one BLAS thread: the dense matrices are small (a hundred or so rows), and threaded BLAS
     # on them took 25 ms per iteration instead of 10 (N = 50, 2 cores)
     with interruptible(), threadpool_limits(limits=1, user_api="blas"):
@@ -305,7 +327,8 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
         residual0 = residual = kkt_residual(grad, jac, g, w, lam_g, lam_x, lbw, ubw, lbg, ubg)
         for iteration in range(int(opts["max_iter"]) + 1):
             result = {"x": w, "f": f, "lam_x": lam_x, "lam_g": lam_g}
-            counts = {"qp_iterations": qp_iterations, "eqp_steps": eqp_steps, "kkt_residual": residual}
+            counts = {"qp_solves": qp_solves, "qp_iterations": qp_iterations, "eqp_steps": eqp_steps,
+                      "kkt_residual": residual}
             if verbose:
                 print(f"sqp {iteration:3d}: f {f:.10g}, KKT residual {residual:.2e}")
             if residual <= opts["tol"]:
@@ -333,21 +356,34 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
             shift = np.concatenate([(w[D] + m)[bD], g[O] + j_o @ z_m])
             rows = (np.concatenate([lbw[D][bD], lbg[O]]) - shift, np.concatenate([ubw[D][bD], ubg[O]]) - shift)
             box = (lbw[I] - w[I], ubw[I] - w[I])
-            # 3. the active set from the convexified QP
-            convex = _clipped(Hr, opts["clip"])
-            qp = _qp(tr, I.size, A.shape[0])
-            out = qp(h=convex, g=gr, a=A, lba=rows[0], uba=rows[1], lbx=box[0], ubx=box[1])
-            qp_stats = qp.stats()
-            qp_iterations += int(qp_stats.get("iter_count", 0) or 0)
-            if not qp_stats["success"]:
-                return stopped(f"QP failed ({qp_stats['return_status']})", "failed", result, iteration,
-                               **counts)
-            d, mult_x, mult_a = (np.asarray(out[k].full()).ravel() for k in ("x", "lam_x", "lam_a"))
-            # 4. the EQP step with the exact reduced Hessian
-            eqp = _eqp(Hr, gr, A, box, rows, d, opts["clip"], int(opts["inner"])) if opts["eqp"] else None
+            # 3./4. while the last EQP's active set held with multipliers of the right signs,
+            # the EQP on it again, unless it crosses a bound or a sign turns: then the QP
+            eqp = None
+            if held is not None:
+                eqp = _eqp(Hr, gr, A, box, rows, np.zeros(I.size), held, opts["clip"], 1)
+                if eqp is not None and _wrong_signs(*eqp[:3], A, box, rows):
+                    eqp = None
+            if eqp is None:
+                # 3. the active set from the convexified QP
+                convex = _clipped(Hr, opts["clip"])
+                qp = _qp(tr, I.size, A.shape[0])
+                out = qp(h=convex, g=gr, a=A, lba=rows[0], uba=rows[1], lbx=box[0], ubx=box[1])
+                qp_stats = qp.stats()
+                qp_solves += 1
+                qp_iterations += int(qp_stats.get("iter_count", 0) or 0)
+                if not qp_stats["success"]:
+                    return stopped(f"QP failed ({qp_stats['return_status']})", "failed", result,
+                                   iteration, **counts)
+                d, mult_x, mult_a = (np.asarray(out[k].full()).ravel() for k in ("x", "lam_x", "lam_a"))
+                # 4. the EQP step on it with the exact reduced Hessian
+                if opts["eqp"]:
+                    eqp = _eqp(Hr, gr, A, box, rows, d, _active(d, A, box, rows), opts["clip"],
+                               int(opts["inner"]))
+            held = None
             if eqp is not None:
-                d, mult_x, mult_a = eqp
+                d, mult_x, mult_a, active = eqp
                 eqp_steps += 1
+                held = None if _wrong_signs(d, mult_x, mult_a, A, box, rows) else active
             # 5. full step and multipliers
             dw = Z @ d + z_m
             z_D = np.zeros(D.size)

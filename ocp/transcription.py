@@ -419,6 +419,7 @@ class Transcription:
             result, stats, seconds = sqp_backend.solve(self, w0, lam_x0, lam_g0, ipopt, sqp,
                                                        verbose, max_seconds)
             first = self._make_solution(result, stats, w0, seconds)
+            first.stats.update({k: stats[k] for k in sqp_backend.COUNTS if k in stats})
             if first.success or not sqp_backend.options(ipopt, sqp)["fallback"]:
                 return self._finish(first, verify)
             # a local method that failed: IPOPT from the same start, both counted

@@ -123,7 +123,7 @@ def sweep(points, sqp=False):
           "each point from the previous solution:")
     kinds = list(NLPS) + ["sqp"] + (["sqp-hpipm"] if sqp else [])
     for kind in kinds:
-        guess, iters, statuses, cpu, objectives, changes = None, [], [], [], [], []
+        guess, iters, statuses, cpu, objectives, changes, setup = None, [], [], [], [], [], []
         for g in gammas:
             built = build(load_problem("transfer-circle").with_overrides({"parameters.Gamma": float(g)}))
             tr = ocp.make_transcription(built.problem, "multiple-shooting", 50, substeps=1, compile=True)
@@ -140,11 +140,13 @@ def sweep(points, sqp=False):
             statuses.append(sol.status)
             objectives.append(sol.objective)
             cpu.append(sol.stats.get("t_proc", {}).get("t_proc_total", np.nan))
+            setup.append(sol.stats.get("t_setup", 0.0))
             guess = from_solution(sol) if sol.success else guess
         warm = iters[1:]
         print(f"  {kind:<10} iterations per warm point: mean {np.mean(warm):.1f}, median {np.median(warm):.1f}, "
               f"max {max(warm)}; cold first point {iters[0]}; solved {statuses.count('solved')}/{points}; "
-              f"CPU {np.nansum(cpu):.2f} s")
+              f"CPU {np.nansum(cpu):.2f} s" + (f" (of which {sum(setup):.2f} s building the SQP's "
+                                               "pieces for each new transcription)" if any(setup) else ""))
         print(f"  {'':<10} per point: {iters}")
         print(f"  {'':<10} objectives: {' '.join(f'{f:.6f}' for f in objectives)}")
         print(f"  {'':<10} active-set changes from the previous optimum: {changes[1:]}")

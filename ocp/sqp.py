@@ -64,7 +64,7 @@ DEFAULTS = {"max_iter": 30, "tol": 1e-8, "clip": 1e-8, "inner": 8, "diverge": 1e
 #: options of the engine's ``ipopt`` dictionary that mean the same here
 OPTION_NAMES = {"max_iter": "max_iter", "tol": "tol"}
 #: the SQP's own counts, kept in ``Solution.stats``
-COUNTS = ("qp_solves", "qp_iterations", "eqp_steps", "kkt_residual")
+COUNTS = ("qp_solves", "qp_iterations", "eqp_steps", "kkt_residual", "t_setup")
 #: rows eliminated with the dynamic variables
 DYNAMIC_ROWS = ("defect", "collocation")
 
@@ -253,22 +253,20 @@ def _silent_stdout():
 
 
 def _prepared(tr):
-    """The partition and the derivative Functions of `tr`, built once per transcription."""
+    """The partition, the derivative Functions and the QP solver of `tr`, built once per
+    transcription."""
     key = ("sqp-prepared",)
     if key not in tr._solvers:
-        tr._solvers[key] = (_Condensed(tr), _Derivatives(tr))
+        part = _Condensed(tr)
+        tr._solvers[key] = (part, _Derivatives(tr), _qp(part.I.size, int(part.bounded_D.sum()) + part.O.size))
     return tr._solvers[key]
 
 
-def _qp(tr, n, m):
-    """qpOASES for the condensed QP (n variables, m rows), cached on the transcription."""
-    key = ("sqp-qp", n, m)
-    if key not in tr._solvers:
-        with _silent_stdout():
-            tr._solvers[key] = ca.conic("sqp_qp", "qpoases",
-                                        {"h": ca.Sparsity.dense(n, n), "a": ca.Sparsity.dense(m, n)},
-                                        {"printLevel": "none", "error_on_fail": False})
-    return tr._solvers[key]
+def _qp(n, m):
+    """qpOASES for the condensed QP: n variables, m rows."""
+    with _silent_stdout():
+        return ca.conic("sqp_qp", "qpoases", {"h": ca.Sparsity.dense(n, n), "a": ca.Sparsity.dense(m, n)},
+                        {"printLevel": "none", "error_on_fail": False})
 
 
 def options(ipopt: Optional[dict], sqp: Optional[dict]) -> dict:
@@ -294,7 +292,9 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
     stats : dict
         ``iter_count``, ``return_status`` ("sqp: ..."), ``status`` (the engine's string),
         ``t_wall_total``, ``t_proc_total``, ``qp_solves``, ``qp_iterations`` (qpOASES's),
-        ``eqp_steps`` (iterations whose step was the EQP's) and ``kkt_residual``.
+        ``eqp_steps`` (iterations whose step was the EQP's), ``kkt_residual`` and ``t_setup``
+        (CPU seconds building the transcription's partition, derivatives and QP solver: 0 after
+        its first SQP solve).
     seconds : float
     """
     opts = options(ipopt, sqp)
@@ -309,9 +309,10 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
         return result, stats, seconds
 
     try:
-        part, derivatives = _prepared(tr)
+        part, derivatives, qp = _prepared(tr)
     except ValueError as err:
         return stopped(f"unsupported structure: {err}", "failed")
+    t_setup = time.process_time() - cpu
     lbw, ubw, lbg, ubg = tr.lbw, tr.ubw, tr.lbg, tr.ubg
     w = np.clip(np.asarray(w0, float), lbw, ubw)
     lam_x = np.zeros(w.size) if lam_x0 is None else np.asarray(lam_x0, float).copy()
@@ -328,7 +329,7 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
         for iteration in range(int(opts["max_iter"]) + 1):
             result = {"x": w, "f": f, "lam_x": lam_x, "lam_g": lam_g}
             counts = {"qp_solves": qp_solves, "qp_iterations": qp_iterations, "eqp_steps": eqp_steps,
-                      "kkt_residual": residual}
+                      "kkt_residual": residual, "t_setup": t_setup}
             if verbose:
                 print(f"sqp {iteration:3d}: f {f:.10g}, KKT residual {residual:.2e}")
             if residual <= opts["tol"]:
@@ -366,7 +367,6 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
             if eqp is None:
                 # 3. the active set from the convexified QP
                 convex = _clipped(Hr, opts["clip"])
-                qp = _qp(tr, I.size, A.shape[0])
                 out = qp(h=convex, g=gr, a=A, lba=rows[0], uba=rows[1], lbx=box[0], ubx=box[1])
                 qp_stats = qp.stats()
                 qp_solves += 1

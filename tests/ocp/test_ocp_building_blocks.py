@@ -61,6 +61,17 @@ def test_layout_round_trip():
     assert np.array_equal(back["X"], X) and back["tf"][0, 0] == 9.0
 
 
+def test_layout_indices_are_each_blocks_positions_column_major():
+    layout = Layout("w", [("X", (2, 3)), ("Z", (0, 2)), ("U", (1, 2)), ("tf", (1, 1))])
+    idx = layout.indices()
+    assert idx["X"].tolist() == [[0, 2, 4], [1, 3, 5]] and idx["Z"].shape == (0, 2)
+    assert idx["U"].tolist() == [[6, 7]] and idx["tf"].tolist() == [[8]]
+    vec = np.arange(10.0, 19.0)
+    assert all(np.array_equal(vec[idx[k]], v) for k, v in layout.unpack_num(vec).items())
+    with pytest.raises(ValueError):           # shared by every caller: read-only
+        idx["X"][0, 0] = 3
+
+
 @pytest.mark.parametrize("scheme", ["legendre", "radau"])
 @pytest.mark.parametrize("degree", [1, 4, 9])
 def test_collocation_tables(scheme, degree):

@@ -2,7 +2,7 @@
 
 Run: python benchmarks/warm_sweep_scan.py [--problem transfer-circle] [--gamma -1:1:21]
      [--intervals 50] [--predictor none tf secant newton] [--ipopt JSON ...]
-     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]] [--trace K] [--oracle] [--nlp ipopt sqp [--sqp-options JSON]]
+     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]] [--trace K] [--oracle] [--eigen] [--nlp ipopt sqp [--sqp-options JSON]]
 
 The chain of ``python benchmarks/fatrop_split.py --sweep``: multiple shooting with one RK4 step
 per interval, compiled kernels, the first point solved cold from the problem file's start and
@@ -44,6 +44,10 @@ point the default's iterations, the fewest over the grid and the setting that ga
 of both, and the correlation of the iterations with the start's KKT residual on the new problem
 (:func:`start_residual`), the one figure a rule could choose the setting by before solving.
 
+``--eigen``: at each optimum of IPOPT's chain, the eigenvalues of the Hessian of the
+Lagrangian on the dynamics' null space (:func:`ocp.sqp.reduced_hessian`, the QP's before the
+SQP clips it): how many are negative, and the smallest and largest.
+
 ``--trace K``: IPOPT's own iteration log of warm point K (1 = the second grid point) in each
 chain, e.g. its regularization column ``lg(rg)``.
 """
@@ -66,7 +70,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from fatrop_split import active_changes, changes_summary  # noqa: E402
 from fluid_ocp import ocp  # noqa: E402
 from fluid_ocp.ocp.guess import from_solution  # noqa: E402
-from fluid_ocp.ocp.sqp import kkt_residual  # noqa: E402
+from fluid_ocp.ocp.sqp import kkt_residual, reduced_hessian  # noqa: E402
 from fluid_ocp.problems import load_problem  # noqa: E402
 from fluid_ocp.problems.build import build  # noqa: E402
 
@@ -179,6 +183,19 @@ def oracle(trs, cold, gammas):
     return default, fewest
 
 
+def eigen(trs, cold, gammas):
+    """The reduced Hessian's inertia at every optimum of IPOPT's default chain."""
+    guess, sol = from_solution(cold), cold
+    for point, (_, tr) in enumerate(trs):
+        if point:
+            sol = tr.solve(guess, verify=False)
+            guess = from_solution(sol) if sol.success else guess
+        values = np.linalg.eigvalsh(reduced_hessian(tr, sol.w, sol.lam_g))
+        print(f"  Gamma {gammas[point]:+.2f}: {sol.status}, reduced Hessian {values.size} x "
+              f"{values.size}: {int(np.count_nonzero(values < 0))} negative eigenvalues, smallest "
+              f"{values.min():.3g}, largest {values.max():.3g}", flush=True)
+
+
 def predict(kind, tr, guess, before):
     """The start of the next point (`guess`: the last solution, `before`: the one before it)."""
     if kind == "newton":
@@ -270,6 +287,8 @@ def main(argv=None):
     ap.add_argument("--sqp", nargs="+", default=[], metavar="QPSOL:CONVEXIFY")
     ap.add_argument("--sqp-points", type=int, default=1)
     ap.add_argument("--trace", type=int, default=None, metavar="K")
+    ap.add_argument("--eigen", action="store_true",
+                    help="the reduced Hessian's eigenvalues at IPOPT's optima")
     ap.add_argument("--oracle", action="store_true",
                     help="the fewest iterations over a grid of warm-start settings per point")
     args = ap.parse_args(argv)
@@ -281,6 +300,9 @@ def main(argv=None):
           f"cold: {cold.status}, {cold.objective:.6f} in {cold.stats['iterations']} iterations")
     if args.oracle:
         oracle(trs, cold, gammas)
+        return
+    if args.eigen:
+        eigen(trs, cold, gammas)
         return
     for spec in args.sqp:
         qpsol, _, convexify = spec.partition(":")

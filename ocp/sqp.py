@@ -19,9 +19,9 @@ algorithm with an additional equality constrained phase", IMA J. Numer. Anal. 32
    + gr' d_I`` with the reduced Hessian ``Hr = Z' H Z``; bounds on D and the other rows (path,
    boundary) become general rows ``A d_I`` of it;
 3. find the active set: the QP with Hr's negative eigenvalues clipped (convex, qpOASES).
-   The clipping bends the step wherever a control sits at a bound (the reduced Hessian is
-   indefinite along bang arcs: 38-45 of its 105 eigenvalues are negative at the sweep's
-   optima), so the QP only chooses the active set;
+   The clipping bends the steps (the reduced Hessian is far from convex: 34-45 of its 105
+   eigenvalues are negative at the optima of the 21-point Gamma sweep of transfer-circle,
+   ``python benchmarks/warm_sweep_scan.py --eigen``), so the QP only chooses the active set;
 4. step with the equality-constrained QP on that active set with the EXACT reduced Hessian,
    projected on the free variables' null space of the active rows (clipped only where that is
    negative); a bound that the step would cross is added to the active set and the EQP solved
@@ -52,7 +52,8 @@ from threadpoolctl import threadpool_limits
 
 from .interrupt import interruptible
 
-__all__ = ["solve", "options", "DEFAULTS", "OPTION_NAMES", "COUNTS", "kkt_residual"]
+__all__ = ["solve", "options", "reduced_hessian", "DEFAULTS", "OPTION_NAMES", "COUNTS",
+           "kkt_residual"]
 
 #: the solver's options: iteration limit, KKT tolerance, eigenvalue floor of the clipped
 #: Hessians (relative to their largest eigenvalue), bound additions per EQP, divergence factor
@@ -252,6 +253,41 @@ def _silent_stdout():
         os.close(saved)
 
 
+def _condense(part, w, grad, g, jac, hess, tr):
+    """The condensed QP at w: (LU of the dynamic rows' Jacobian block, Z and z_m with
+    ``d = Z d_I + z_m``, the reduced Hessian Hr and gradient gr, the general rows A with their
+    bounds `rows`, the bounds `box` of d_I), or None when that block is singular."""
+    D, I, R, O, bD = part.D, part.I, part.R, part.O, part.bounded_D
+    jac_rd = jac[np.ix_(R, D)]
+    lu = sla.lu_factor(jac_rd, check_finite=False)
+    if not np.all(np.isfinite(lu[0])) or np.min(np.abs(np.diag(lu[0]))) <= 1e-14 * np.abs(jac_rd).max():
+        return None
+    M, m = -sla.lu_solve(lu, jac[np.ix_(R, I)]), -sla.lu_solve(lu, g[R] - tr.lbg[R])
+    Z = np.zeros((w.size, I.size))
+    Z[D], Z[I, np.arange(I.size)] = M, 1.0
+    z_m = np.zeros(w.size)
+    z_m[D] = m
+    Hr, gr = Z.T @ (hess @ Z), Z.T @ (grad + hess @ z_m)
+    j_o = jac[O]
+    A = np.vstack([M[bD], j_o @ Z])
+    shift = np.concatenate([(w[D] + m)[bD], g[O] + j_o @ z_m])
+    rows = (np.concatenate([tr.lbw[D][bD], tr.lbg[O]]) - shift,
+            np.concatenate([tr.ubw[D][bD], tr.ubg[O]]) - shift)
+    box = (tr.lbw[I] - w[I], tr.ubw[I] - w[I])
+    return lu, Z, z_m, Hr, gr, A, rows, box
+
+
+def reduced_hessian(tr, w, lam_g) -> np.ndarray:
+    """The Hessian of the Lagrangian on the dynamics' null space at (w, lam_g): ``Z' H Z``,
+    the QP's before clipping (a diagnostic: its inertia says how far from convex the QP is)."""
+    part, derivatives, _ = _prepared(tr)
+    _, grad, g, jac, hess = derivatives(np.asarray(w, float), np.asarray(lam_g, float))
+    condensed = _condense(part, np.asarray(w, float), grad, g, jac, hess, tr)
+    if condensed is None:
+        raise ValueError("the dynamic rows' Jacobian block is singular")
+    return condensed[3]
+
+
 def _prepared(tr):
     """The partition, the derivative Functions and the QP solver of `tr`, built once per
     transcription."""
@@ -341,22 +377,11 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
             if max_seconds is not None and time.perf_counter() - start > max_seconds:
                 return stopped("time limit", "time_limit", result, iteration, **counts)
             # 2. condense: d_D = M d_I + m from the dynamic rows
-            jac_rd = jac[np.ix_(R, D)]
-            lu = sla.lu_factor(jac_rd, check_finite=False)
-            if not np.all(np.isfinite(lu[0])) or np.min(np.abs(np.diag(lu[0]))) <= 1e-14 * np.abs(jac_rd).max():
+            qp_data = _condense(part, w, grad, g, jac, hess, tr)
+            if qp_data is None:
                 return stopped("singular dynamic Jacobian", "failed", result, iteration, **counts)
-            M, m = -sla.lu_solve(lu, jac[np.ix_(R, I)]), -sla.lu_solve(lu, g[R] - lbg[R])
-            Z = np.zeros((w.size, I.size))
-            Z[D], Z[I, np.arange(I.size)] = M, 1.0
-            z_m = np.zeros(w.size)
-            z_m[D] = m
-            HZ = hess @ Z
-            Hr, gr = Z.T @ HZ, Z.T @ (grad + hess @ z_m)
+            lu, Z, z_m, Hr, gr, A, rows, box = qp_data
             j_o = jac[O]
-            A = np.vstack([M[bD], j_o @ Z])
-            shift = np.concatenate([(w[D] + m)[bD], g[O] + j_o @ z_m])
-            rows = (np.concatenate([lbw[D][bD], lbg[O]]) - shift, np.concatenate([ubw[D][bD], ubg[O]]) - shift)
-            box = (lbw[I] - w[I], ubw[I] - w[I])
             # 3./4. while the last EQP's active set held with multipliers of the right signs,
             # the EQP on it again, unless it crosses a bound or a sign turns: then the QP
             eqp = None

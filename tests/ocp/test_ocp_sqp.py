@@ -165,3 +165,34 @@ def test_sqp_on_casadi_derivatives_equals_the_structured_ones():
     assert all(r.status == "solved" for r in results)
     assert results[0].stats["iterations"] == results[1].stats["iterations"]
     assert abs(results[0].objective - results[1].objective) <= 1e-10 * abs(results[0].objective)
+
+
+def test_reduced_hessian_has_the_inertia_of_the_lagrangian_on_the_dynamics_null_space():
+    """Z' H Z (the SQP's condensing, structured derivatives) against N' H N with N an orthonormal
+    basis of the dynamic rows' null space and H CasADi's AD of the whole NLP: the same inertia
+    (Sylvester: Z = N T, T invertible), the count of negative eigenvalues included."""
+    import casadi as ca
+    import scipy.linalg as sla
+
+    from fluid_ocp.problems import load_problem
+    from fluid_ocp.problems.build import build
+
+    built = build(load_problem("transfer-circle"))
+    tr = ocp.make_transcription(built.problem, "multiple-shooting", 20, substeps=1)
+    sol = tr.solve(built.guess, verify=False)
+    assert sol.success
+    reduced = np.linalg.eigvalsh(sqp.reduced_hessian(tr, sol.w, sol.lam_g))
+    nlp = tr.nlp
+    lam = ca.MX.sym("lam", nlp["g"].shape[0])
+    hess = ca.Function("h", [nlp["x"], nlp["p"], lam],
+                       [ca.hessian(nlp["f"] + ca.dot(lam, nlp["g"]), nlp["x"])[0],
+                        ca.jacobian(nlp["g"], nlp["x"])])
+    H, J = (np.array(v.full()) for v in hess(sol.w, tr.problem.p, sol.lam_g))
+    gi = tr.g_layout.indices()
+    rows = np.concatenate([gi["defect"].ravel(), gi["collocation"].ravel()])
+    null = sla.null_space(J[rows])
+    direct = np.linalg.eigvalsh(null.T @ H @ null)
+    tol = 1e-8 * np.abs(reduced).max()
+    assert reduced.size == direct.size
+    assert np.count_nonzero(reduced < -tol) == np.count_nonzero(direct < -tol) > 0
+    assert np.count_nonzero(reduced > tol) == np.count_nonzero(direct > tol)

@@ -2,7 +2,7 @@
 
 Run: python benchmarks/warm_sweep_scan.py [--problem transfer-circle] [--gamma -1:1:21]
      [--intervals 50] [--predictor none tf secant newton] [--ipopt JSON ...]
-     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]] [--trace K] [--oracle] [--eigen] [--nlp ipopt sqp [--sqp-options JSON]]
+     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]] [--trace K] [--oracle] [--eigen] [--nlp ipopt sqp [--sqp-options JSON]] [--full-model]
 
 The chain of ``python benchmarks/fatrop_split.py --sweep``: multiple shooting with one RK4 step
 per interval, compiled kernels, the first point solved cold from the problem file's start and
@@ -43,6 +43,10 @@ point only if it ends solved at the default's objective or lower (relative 1e-6)
 point the default's iterations, the fewest over the grid and the setting that gave them, the mean
 of both, and the correlation of the iterations with the start's KKT residual on the new problem
 (:func:`start_residual`), the one figure a rule could choose the setting by before solving.
+
+``--full-model``: each warm point's solution checked on the full momentum-form model
+(``problems.solve.outcome``), its largest deviation printed per point. The chains' points where
+IPOPT took over from a failed SQP are printed with the SQP's reason.
 
 ``--eigen``: at each optimum of IPOPT's chain, the eigenvalues of the Hessian of the
 Lagrangian on the dynamics' null space (:func:`ocp.sqp.reduced_hessian`, the QP's before the
@@ -208,9 +212,21 @@ def predict(kind, tr, guess, before):
     return replace(guess, w=np.clip(tr.w_layout.pack_num(**now), tr.lbw, tr.ubw))
 
 
-def chain(trs, cold, kind, ipopt, trace=None, nlp="ipopt", sqp=None):
-    guess, before, iterations, objectives, statuses, changes = from_solution(cold), None, [], [], [], []
-    for point, (_, tr) in enumerate(trs[1:], start=1):
+def full_model_deviation(built, sol, intervals):
+    """The full momentum-form model's largest deviation from `sol` (problems.solve.outcome)."""
+    from fluid_ocp.problems.solve import outcome
+
+    record = outcome(built, sol, method="multiple-shooting", intervals=intervals, degree=3,
+                     starts=1).record
+    return record["verification"].get("full_model_max_deviation", float("nan"))
+
+
+def chain(trs, cold, kind, ipopt, trace=None, nlp="ipopt", sqp=None, full_model=False):
+    """The warm chain: per warm point its iterations, objective, status, active-set changes, and
+    notes (the SQP's attempt where IPOPT took over; the full-model deviation)."""
+    guess, before = from_solution(cold), None
+    iterations, objectives, statuses, changes, notes = [], [], [], [], []
+    for point, (built, tr) in enumerate(trs[1:], start=1):
         loud = point == trace
         sol = tr.solve(predict(kind, tr, guess, before), verify=False, verbose=loud, nlp=nlp,
                        ipopt={**ipopt, **({"print_level": 5} if loud else {})}, sqp=sqp)
@@ -218,9 +234,15 @@ def chain(trs, cold, kind, ipopt, trace=None, nlp="ipopt", sqp=None):
         objectives.append(sol.objective)
         statuses.append(sol.status)
         changes.append(active_changes(tr, guess.w, sol.w) if sol.success else None)
+        note = {}
+        if "sqp" in sol.stats:
+            note["sqp"] = f"{sol.stats['sqp']['return_status']} after {sol.stats['sqp']['iterations']}"
+        if full_model:
+            note["full_model"] = full_model_deviation(built, sol, tr.intervals)
+        notes.append(note)
         if sol.success:
             before, guess = guess, from_solution(sol)
-    return iterations, objectives, statuses, changes
+    return iterations, objectives, statuses, changes, notes
 
 
 SQP_MAX_ITER = 200
@@ -266,12 +288,18 @@ def sqp_points(trs, cold, qpsol, convexify, points):
         guess = from_solution(ref)
 
 
-def report(label, iterations, objectives, statuses, changes):
+def report(label, iterations, objectives, statuses, changes, notes, gammas):
     k = np.asarray(iterations, float)
     print(f"  {label}: mean {k.mean():.1f}, median {np.median(k):.1f}, max {int(k.max())}; "
           f"solved {statuses.count('solved')}/{len(statuses)}; sum of objectives "
           f"{np.nansum(objectives):.4f}; {changes_summary(changes, iterations)}", flush=True)
     print(f"    per point: {iterations}")
+    for gamma, note in zip(gammas[1:], notes):
+        if "sqp" in note:
+            print(f"    Gamma {gamma:+.2f}: IPOPT took over from the SQP ({note['sqp']} iterations)")
+    deviations = [note["full_model"] for note in notes if "full_model" in note]
+    if deviations:
+        print(f"    full-model deviation per point: {' '.join(f'{d:.2g}' for d in deviations)}")
 
 
 def main(argv=None):
@@ -287,6 +315,8 @@ def main(argv=None):
     ap.add_argument("--sqp", nargs="+", default=[], metavar="QPSOL:CONVEXIFY")
     ap.add_argument("--sqp-points", type=int, default=1)
     ap.add_argument("--trace", type=int, default=None, metavar="K")
+    ap.add_argument("--full-model", action="store_true",
+                    help="check every warm point's solution on the full momentum-form model")
     ap.add_argument("--eigen", action="store_true",
                     help="the reduced Hessian's eigenvalues at IPOPT's optima")
     ap.add_argument("--oracle", action="store_true",
@@ -315,7 +345,8 @@ def main(argv=None):
                 report(f"{nlp}, predictor {kind}, ipopt {options}" + (
                     f", sqp {args.sqp_options}" if nlp == "sqp" else ""),
                     *chain(trs, cold, kind, json.loads(options), args.trace, nlp,
-                           json.loads(args.sqp_options) if nlp == "sqp" else None))
+                           json.loads(args.sqp_options) if nlp == "sqp" else None, args.full_model),
+                    gammas)
 
 
 if __name__ == "__main__":

@@ -32,8 +32,9 @@ algorithm with an additional equality constrained phase", IMA J. Numer. Anal. 32
 It stops when the KKT residual (stationarity, constraint and bound violation, complementarity
 with multipliers of the right sign) is at most ``tol``. It is a local method without
 globalization: a diverging iterate, a failed QP or the iteration limit end it with a status,
-and ``Transcription.solve`` then hands over to IPOPT from the same start (option ``fallback``). The condensing is dense
-(``O(N^2)`` memory and ``O(N^3)`` work per iteration), for the grids of sweeps (N <= 100).
+and ``Transcription.solve`` then hands over to IPOPT from the same start (option
+``fallback``). The condensing is dense (``O(N^2)`` memory and ``O(N^3)`` work per iteration),
+for the grids of sweeps (N <= 100).
 """
 from __future__ import annotations
 
@@ -158,7 +159,17 @@ def _wrong_sign(mult, value, bounds, rtol=1e-8):
 
 
 def _wrong_signs(d, lam_x, lam_a, A, box, rows):
+    """:func:`_wrong_sign` on the bounds of d or on the rows A d."""
     return _wrong_sign(lam_x, d, box) or _wrong_sign(lam_a, A @ d, rows)
+
+
+def _fraction_to_bounds(value, delta, bounds, mask):
+    """Per entry, the fraction of `delta` that takes `value` to its bound (inf where `mask` is
+    off or the entry does not move)."""
+    lo, hi = bounds
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(mask & (delta > 1e-15), (hi - value) / delta,
+                        np.where(mask & (delta < -1e-15), (lo - value) / delta, np.inf))
 
 
 def _active(d, A, box, rows):
@@ -194,12 +205,9 @@ def _eqp(Hr, gr, A, box, rows, d, active, clip, inner):
                                                     clip)
         step = cur.copy()
         step[free] = d_free
-        delta, a_delta, a_cur = step - cur, A @ (step - cur), A @ cur
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t_x = np.where(free & (delta > 1e-15), (hi_x - cur) / delta,
-                           np.where(free & (delta < -1e-15), (lo_x - cur) / delta, np.inf))
-            t_a = np.where(~act_a & (a_delta > 1e-15), (hi_a - a_cur) / a_delta,
-                           np.where(~act_a & (a_delta < -1e-15), (lo_a - a_cur) / a_delta, np.inf))
+        delta, a_delta = step - cur, A @ (step - cur)
+        t_x = _fraction_to_bounds(cur, delta, box, free)
+        t_a = _fraction_to_bounds(A @ cur, a_delta, rows, ~act_a)
         t = min(np.min(t_x, initial=np.inf), np.min(t_a, initial=np.inf))
         if t >= 1.0:                   # the EQP step keeps every other bound: take it
             lam_a = np.zeros(A.shape[0])
@@ -256,7 +264,8 @@ def _silent_stdout():
 def _condense(part, w, grad, g, jac, hess, tr):
     """The condensed QP at w: (LU of the dynamic rows' Jacobian block, Z and z_m with
     ``d = Z d_I + z_m``, the reduced Hessian Hr and gradient gr, the general rows A with their
-    bounds `rows`, the bounds `box` of d_I), or None when that block is singular."""
+    bounds `rows`, the bounds `box` of d_I, the other rows' Jacobian j_o), or None when that
+    block is singular."""
     D, I, R, O, bD = part.D, part.I, part.R, part.O, part.bounded_D
     jac_rd = jac[np.ix_(R, D)]
     lu = sla.lu_factor(jac_rd, check_finite=False)
@@ -274,7 +283,7 @@ def _condense(part, w, grad, g, jac, hess, tr):
     rows = (np.concatenate([tr.lbw[D][bD], tr.lbg[O]]) - shift,
             np.concatenate([tr.ubw[D][bD], tr.ubg[O]]) - shift)
     box = (tr.lbw[I] - w[I], tr.ubw[I] - w[I])
-    return lu, Z, z_m, Hr, gr, A, rows, box
+    return lu, Z, z_m, Hr, gr, A, rows, box, j_o
 
 
 def reduced_hessian(tr, w, lam_g) -> np.ndarray:
@@ -334,9 +343,7 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
     seconds : float
     """
     opts = options(ipopt, sqp)
-    start = time.perf_counter()
-
-    cpu = time.process_time()
+    start, cpu = time.perf_counter(), time.process_time()
 
     def stopped(reason, status, result=None, iterations=0, **extra):
         seconds = time.perf_counter() - start
@@ -380,8 +387,7 @@ def solve(tr, w0, lam_x0=None, lam_g0=None, ipopt=None, sqp=None, verbose=False,
             qp_data = _condense(part, w, grad, g, jac, hess, tr)
             if qp_data is None:
                 return stopped("singular dynamic Jacobian", "failed", result, iteration, **counts)
-            lu, Z, z_m, Hr, gr, A, rows, box = qp_data
-            j_o = jac[O]
+            lu, Z, z_m, Hr, gr, A, rows, box, j_o = qp_data
             # 3./4. while the last EQP's active set held with multipliers of the right signs,
             # the EQP on it again, unless it crosses a bound or a sign turns: then the QP
             eqp = None

@@ -15,7 +15,7 @@ import casadi as ca
 import numpy as np
 
 from fluid_ocp.ocp import OCP
-from fluid_ocp.ocp.registry import make_transcription
+from fluid_ocp.ocp.transcriptions.registry import make_transcription
 
 __all__ = ["benchmark_problem", "build_seconds", "fit_exponent", "benchmark", "main"]
 

@@ -131,7 +131,7 @@ def sweep(points, sqp=False):
             if kind == "sqp-hpipm":
                 from sqp_hpipm import solve_sqp   # noqa: E402  (benchmarks/sqp_hpipm.py)
                 sol = solve_sqp(tr, start)
-            else:       # the active-set SQP (ocp.sqp) is for warm starts: IPOPT's cold point
+            else:       # the active-set SQP (ocp.solvers.sqp) is for warm starts: IPOPT's cold point
                 sol = tr.solve(start, nlp="ipopt" if kind == "sqp" and guess is None else kind,
                                verify=False)
             iters.append(sol.stats["iterations"])

@@ -45,7 +45,7 @@ def main(argv=None) -> int:
     parser.add_argument("--controls", default="constant",
                         help="collocation controls: constant, polynomial or continuous")
     parser.add_argument("--retries", type=int, default=3)
-    parser.add_argument("--scaling", action="store_true", help="automatic scaling (ocp.scaling)")
+    parser.add_argument("--scaling", action="store_true", help="automatic scaling (ocp.derivatives.scaling)")
     parser.add_argument("--full", action="store_true", help="one row per solve")
     args = parser.parse_args(argv)
     grid = [int(v) for v in args.intervals.split(",")]

@@ -23,9 +23,9 @@ import time
 import casadi as ca
 import numpy as np
 
-from fluid_ocp.ocp.collocation import collocation_scheme
+from fluid_ocp.ocp.transcriptions.collocation import collocation_scheme
 from fluid_ocp.ocp.guess import linear_guess
-from fluid_ocp.ocp.transcription import LINEAR_SOLVER  # the engine's MUMPS setting, for equal options
+from fluid_ocp.ocp.transcriptions.base import LINEAR_SOLVER  # the engine's MUMPS setting, for equal options
 
 DETECT_SIMPLE_BOUNDS = True
 

@@ -27,7 +27,7 @@ OUT = HERE / "optimality_reference.json"
 
 
 def reference(spec, starts: int, factor: int, polish: int, jobs: int = 1) -> dict:
-    from fluid_ocp.ocp.multistart import search
+    from fluid_ocp.ocp.search.multistart import search
     from fluid_ocp.problems.build import build, start_sequence
     from fluid_ocp.problems.solve import SCREEN_SUBSTEPS, screening_intervals
 

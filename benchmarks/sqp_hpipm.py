@@ -11,7 +11,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from fluid_ocp.ocp.fatrop import StageNLP
+from fluid_ocp.ocp.solvers.fatrop import StageNLP
 
 
 def solve_sqp(tr, guess, max_iter=100, convexify="regularize"):

@@ -12,7 +12,7 @@ options; the table reports medians over the repeats. Definitions, identical for 
   discretization (the case name states the RK4 steps per interval, the same on every side).
 
 Sides: ``project`` (the engine with IPOPT), ``fatrop`` (the engine's NLP laid out stage by
-stage for fatrop, :mod:`ocp.fatrop`; ``--no-fatrop`` drops it), ``opti``, ``rockit``.
+stage for fatrop, :mod:`ocp.solvers.fatrop`; ``--no-fatrop`` drops it), ``opti``, ``rockit``.
 
 A speed-up ``baseline / project`` is quoted only when both reach the same optimum,
 ``|f_project - f_baseline| <= 1e-6 max(1, |f|)``; otherwise the row says "different local
@@ -40,7 +40,7 @@ import rockit_baseline  # noqa: E402
 
 from fluid_ocp import ocp  # noqa: E402
 from fluid_ocp.cli.results import write_json_atomic  # noqa: E402
-from fluid_ocp.ocp import codegen  # noqa: E402
+from fluid_ocp.ocp.derivatives import codegen  # noqa: E402
 from fluid_ocp.ocp.guess import from_solution, linear_guess  # noqa: E402
 from fluid_ocp.problems import load_problem  # noqa: E402
 from fluid_ocp.problems.build import build  # noqa: E402
@@ -617,7 +617,7 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, help="runs per case and side, medians reported "
                         "(default 3, 1 with --quick)")
     parser.add_argument("--no-rockit", action="store_true", help="skip rockit even if installed")
-    parser.add_argument("--no-fatrop", action="store_true", help="skip the fatrop rows (ocp.fatrop)")
+    parser.add_argument("--no-fatrop", action="store_true", help="skip the fatrop rows (ocp.solvers.fatrop)")
     parser.add_argument("--compile", action=argparse.BooleanOptionalAction, default=None,
                         help="project with kernels compiled to C and cached on disk (default: on, "
                         "off with --quick so that a first run needs no compiler time)")

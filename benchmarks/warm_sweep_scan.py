@@ -7,15 +7,15 @@ Run: python benchmarks/warm_sweep_scan.py [--problem transfer-circle] [--gamma -
 The chain of ``python benchmarks/fatrop_split.py --sweep``: multiple shooting with one RK4 step
 per interval, compiled kernels, the first point solved cold from the problem file's start and
 every later point from the previous point's solution (primal point and multipliers, the
-engine's IPOPT warm start ``ocp.transcription.WARM_START`` updated by each ``--ipopt`` JSON
+engine's IPOPT warm start ``ocp.transcriptions.base.WARM_START`` updated by each ``--ipopt`` JSON
 dictionary, ``{}`` = the defaults). For each predictor and option set it prints the IPOPT
 iterations per warm point (mean, median, max), the points solved, the sum of the objectives
 (a different sum: another branch was followed) and how the iterations go with the active-set
 change between neighbouring optima (``fatrop_split.active_changes``).
 
-``--nlp sqp``: the warm points solved by the engine's active-set SQP (:mod:`ocp.sqp`) instead of
+``--nlp sqp``: the warm points solved by the engine's active-set SQP (:mod:`ocp.solvers.sqp`) instead of
 IPOPT (``--ipopt`` options other than ``max_iter`` and ``tol`` do not apply to it), with the
-``--sqp-options`` JSON dictionary (:data:`ocp.sqp.DEFAULTS`, e.g. ``{"eqp": false}``: the
+``--sqp-options`` JSON dictionary (:data:`ocp.solvers.sqp.DEFAULTS`, e.g. ``{"eqp": false}``: the
 convexified QP's steps only).
 
 Predictors of the start of point k + 1 from the solutions at k - 1 and k (the multipliers are
@@ -49,7 +49,7 @@ of both, and the correlation of the iterations with the start's KKT residual on 
 IPOPT took over from a failed SQP are printed with the SQP's reason.
 
 ``--eigen``: at each optimum of IPOPT's chain, the eigenvalues of the Hessian of the
-Lagrangian on the dynamics' null space (:func:`ocp.sqp.reduced_hessian`, the QP's before the
+Lagrangian on the dynamics' null space (:func:`ocp.solvers.sqp.reduced_hessian`, the QP's before the
 SQP clips it): how many are negative, and the smallest and largest.
 
 ``--trace K``: IPOPT's own iteration log of warm point K (1 = the second grid point) in each
@@ -74,7 +74,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from fatrop_split import active_changes, changes_summary  # noqa: E402
 from fluid_ocp import ocp  # noqa: E402
 from fluid_ocp.ocp.guess import from_solution  # noqa: E402
-from fluid_ocp.ocp.sqp import kkt_residual, reduced_hessian  # noqa: E402
+from fluid_ocp.ocp.solvers.sqp import kkt_residual, reduced_hessian  # noqa: E402
 from fluid_ocp.problems import load_problem  # noqa: E402
 from fluid_ocp.problems.build import build  # noqa: E402
 
@@ -143,7 +143,7 @@ def newton_predictor(tr, guess):
 
 
 def start_residual(tr, guess):
-    """The KKT residual of `tr` at `guess` (:func:`ocp.sqp.kkt_residual`: stationarity, row and
+    """The KKT residual of `tr` at `guess` (:func:`ocp.solvers.sqp.kkt_residual`: stationarity, row and
     bound violation, complementarity)."""
     if getattr(tr, "_scan_residual", None) is None:
         nlp = tr.nlp

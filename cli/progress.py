@@ -1,7 +1,7 @@
 """Progress of long commands on stderr: a tqdm bar on a terminal, plain lines in a pipe.
 
 The solvers know nothing of this: they call a hook ``progress(done, total, best)`` (see
-:func:`ocp.multistart.multistart`) and the command line hands them a :class:`Progress`.
+:func:`ocp.search.multistart.multistart`) and the command line hands them a :class:`Progress`.
 On a terminal the bar shows done/total, elapsed time, ETA and the best objective so far; when
 stderr is not a terminal (a pipe, a log file, CI) one plain line is written per step (never a
 carriage return); ``quiet`` writes nothing.

@@ -3,7 +3,7 @@ of continuation from each neighbour.
 
 A sweep is a grid over one or more problem keys (``--gamma`` is the grid over
 ``parameters.Gamma``; ``--grid KEY=START:STOP:COUNT`` adds any key). The algorithm is
-:func:`ocp.continuation.track_branches`: round 0 solves every point with a cold multistart;
+:func:`ocp.search.continuation.track_branches`: round 0 solves every point with a cold multistart;
 each later round warm-starts the neighbours (both ways along every axis) of each point that
 improved, and continues every new local optimum in its direction, until nothing is left. The solves of a round are independent, so ``jobs``
 processes or a Dask cluster (``scheduler``) run them side by side and the table is the same
@@ -26,13 +26,13 @@ from typing import Callable
 
 import numpy as np
 
-from fluid_ocp.ocp.continuation import MULTISTART, Task, Tracked, Try, track_branches
+from fluid_ocp.ocp.search.continuation import MULTISTART, Task, Tracked, Try, track_branches
 
 from .results import SavedFileError, check_destination, load_result, mark, write_text_atomic
 
 OUTCOME_COLUMNS = ("status", "success", "objective", "final_time", "iterations", "solve_seconds",
                    "max_defect")
-# where each point's best came from (ocp.continuation): the winning source, the round it was
+# where each point's best came from (ocp.search.continuation): the winning source, the round it was
 # found in, the solves tried at the point, the spread of the sources' bests and its > 1 % flag
 TRACK_COLUMNS = ("source", "round", "tries", "spread", "disagree")
 SWEEP_COLUMNS = ("gamma", *OUTCOME_COLUMNS, *TRACK_COLUMNS, "objective_multistart",
@@ -211,7 +211,7 @@ def run_sweep(spec, axes, out: Path, jobs: int = 1, chains: int = 1, resume: boo
     """Run the sweep over ``axes`` (a list of (key, values), or a list of Gamma values).
 
     Every point keeps the best of its own multistart and of continuation from each neighbour
-    (:func:`ocp.continuation.track_branches`); the solves of a round run on ``jobs``
+    (:func:`ocp.search.continuation.track_branches`); the solves of a round run on ``jobs``
     processes or on the Dask ``scheduler``. ``chains`` is accepted for compatibility and no
     longer changes anything: the table is the same for any ``chains``, ``jobs`` or scheduler.
     Writes sweep.csv (rows in grid order) and the sweep plot into ``out``; returns the rows.

@@ -5,19 +5,19 @@ transcription from :data:`TRANSCRIPTIONS` and call its ``solve`` method.
 """
 
 from ._version import package_version
-from .collocation import CollocationScheme, DirectCollocation, collocation_scheme
 from .driver import solve
 from .guess import (Guess, default_control, estimate_tf, from_solution, linear_guess, perturb,
                     simulate_guess, target_miss)
 from .mesh import Mesh
-from .multistart import multistart
 from .problem import OCP
-from .refine import refine
-from .registry import TRANSCRIPTIONS, make_transcription, solve_single
-from .retry import solve_with_retries
-from .shooting import MultipleShooting
+from .search.multistart import multistart
+from .search.refine import refine
+from .search.retry import solve_with_retries
 from .solution import STATUS, Solution, map_status
-from .transcription import Transcription
+from .transcriptions.base import Transcription
+from .transcriptions.collocation import CollocationScheme, DirectCollocation, collocation_scheme
+from .transcriptions.registry import TRANSCRIPTIONS, make_transcription, solve_single
+from .transcriptions.shooting import MultipleShooting
 from .verify import verify
 
 __version__ = package_version()

@@ -5,9 +5,9 @@ from __future__ import annotations
 from typing import Optional, Sequence
 
 from .guess import Guess
-from .multistart import multistart
-from .refine import refine as refine_solve
-from .retry import solve_with_retries
+from .search.multistart import multistart
+from .search.refine import refine as refine_solve
+from .search.retry import solve_with_retries
 from .solution import Solution
 
 __all__ = ["solve"]
@@ -37,7 +37,7 @@ def solve(problem, method: str = "multiple-shooting", intervals=50, degree: int 
     controls : {"constant", "polynomial", "continuous"}
         Collocation controls: one value per interval, or a polynomial of degree d-1 through
         values at the collocation points, discontinuous or continuous at the nodes (see
-        :class:`~ocp.collocation.DirectCollocation`).
+        :class:`~ocp.transcriptions.collocation.DirectCollocation`).
         Multiple shooting ignores it.
     guess : Guess, optional
         Initial guess (default linear between boundary states).
@@ -63,7 +63,7 @@ def solve(problem, method: str = "multiple-shooting", intervals=50, degree: int 
         Refinement settings.
     refine_switches : float, optional
         Also halve the intervals around control switches (jumps above this fraction of the
-        bound range) at every pass; implies `refine` (see :func:`ocp.refine.refine`).
+        bound range) at every pass; implies `refine` (see :func:`ocp.search.refine.refine`).
     expand : bool
         Expand the interval kernel to SX.
     verbose : bool
@@ -72,18 +72,18 @@ def solve(problem, method: str = "multiple-shooting", intervals=50, degree: int 
         Re-simulate the solution (forced on when refining).
     derivatives, compile, threads
         How derivatives are formed and evaluated (see
-        :class:`~ocp.transcription.Transcription`).
+        :class:`~ocp.transcriptions.base.Transcription`).
     nlp : {"ipopt", "fatrop", "sqp"}
-        The NLP solver (see :meth:`ocp.transcription.Transcription.solve`); `fatrop` holds
-        fatrop's own options. "sqp" (:mod:`ocp.sqp`) is a local method for warm starts
+        The NLP solver (see :meth:`ocp.transcriptions.base.Transcription.solve`); `fatrop` holds
+        fatrop's own options. "sqp" (:mod:`ocp.solvers.sqp`) is a local method for warm starts
         with multipliers; without globalization, a cold start may end in a failed status;
         `sqp` holds its own options.
     scaling : bool
-        Scale variables and defect rows automatically (:mod:`ocp.scaling`; IPOPT only).
+        Scale variables and defect rows automatically (:mod:`ocp.derivatives.scaling`; IPOPT only).
     retries : int
         A single solve (no multistart, no refinement) that fails is retried at most this many
         times with a perturbed guess, another horizon, the default guess, the other
-        transcription (:mod:`ocp.retry`); 0 turns the policy off. Every attempt is in
+        transcription (:mod:`ocp.search.retry`); 0 turns the policy off. Every attempt is in
         ``Solution.attempts``.
     retry_seconds : float, optional
         Wall-time budget of all attempts together (no new attempt starts after it).

@@ -18,9 +18,9 @@ from fluid_ocp.models.analytic.members import wrap_angle
 from fluid_ocp.models.curves import Circle
 from fluid_ocp.models.reduced import LEVEL_SET, STATE
 from fluid_ocp.ocp.guess import Guess, from_solution
-from fluid_ocp.ocp.multistart import multistart, search
+from fluid_ocp.ocp.search.multistart import multistart, search
 from fluid_ocp.ocp.solution import format_summary, starts_text, status_text
-from fluid_ocp.ocp.transcription import compile_setting
+from fluid_ocp.ocp.transcriptions.base import compile_setting
 
 from .build import Built, build, gait_builders, start_sequence
 from .full_check import deviations
@@ -38,14 +38,14 @@ MAX_SCREEN_INTERVALS = 200
 POLISH = 4                 # distinct optima refined after the screen (and the hops) ...
 POLISH_FINISH = 2          # ... the lowest 2 of them after POLISH_FIRST passes to the end
 POLISH_FIRST = 3
-POLISH_SWITCHES = 0.25     # the polish also refines around bang-bang switches (ocp.refine)
+POLISH_SWITCHES = 0.25     # the polish also refines around bang-bang switches (ocp.search.refine)
 POLISH_PASSES = 6          # refinement passes of the polish (the reference search's setting)
 # the screen only ranks basins: one RK4 step per interval and compiled kernels (the polish and
 # the result keep the problem's own settings). Screening transfer-circle's first starts in 2
 # processes: 60 starts in 4.5 s wall with these, 30 starts in 11.8 s with 4 steps, uncompiled
 SCREEN_SUBSTEPS = 1
 # basin hopping from the HOP_HEADS lowest screened optima, HOPS perturbations each
-# (ocp.multistart.search): on transfer-circle 30 hops from the best of 60 screened starts
+# (ocp.search.multistart.search): on transfer-circle 30 hops from the best of 60 screened starts
 # went 4.70756 -> 4.70162 on the screen's grid, below the best of 1000 fresh starts (4.7035)
 HOPS = 15                  # per head on a screen of HOP_GRID intervals, fewer on finer ones
 HOP_GRID = 50              # (a hop's cost grows with N: transfer-slender at Gamma = 0 screens
@@ -115,17 +115,17 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
     """Solve a validated problem; never raises for a failed solve (see ``Outcome.record``).
 
     A transfer with more than one start (and no `guess`) is a global search
-    (:func:`ocp.multistart.search`): its starts (gait plans, then seeded ones,
+    (:func:`ocp.search.multistart.search`): its starts (gait plans, then seeded ones,
     :mod:`problems.starts`) are screened on a grid that resolves the best plan's gait, in
     `jobs` processes (default ``solver.jobs``, else the number of cores), for at least
     `starts` starts and more while `budget` seconds last (default ``solver.budget``); the
-    best few optima are then refined. Other problems use :func:`ocp.multistart.multistart`.
+    best few optima are then refined. Other problems use :func:`ocp.search.multistart.multistart`.
 
     `progress`: ``progress(done, total, best)`` after every start (see
-    :func:`ocp.multistart.multistart`); a single start reports once, at its end.
+    :func:`ocp.search.multistart.multistart`); a single start reports once, at its end.
 
     `compile`: kernels compiled to C and cached on disk (default ``$OCP_COMPILE``, see
-    :func:`ocp.transcription.default_compile`; a transfer's search compiles unless `compile`
+    :func:`ocp.transcriptions.base.default_compile`; a transfer's search compiles unless `compile`
     is False or ``$OCP_COMPILE`` is 0/no/off, :func:`search_compile`).
     """
     sv = spec.solver

@@ -4,7 +4,8 @@ import warnings
 import pytest
 
 from fluid_ocp import ocp
-from fluid_ocp.ocp import codegen, derivatives
+from fluid_ocp.ocp.derivatives import codegen
+from fluid_ocp.ocp.derivatives import structured as derivatives
 from shared import load_benchmark
 
 benchmark_problem = load_benchmark("build_time").benchmark_problem

@@ -1,4 +1,4 @@
-"""The structured NLP derivatives (ocp.derivatives) equal CasADi's AD of the whole NLP."""
+"""The structured NLP derivatives (ocp.derivatives.structured) equal CasADi's AD of the whole NLP."""
 import casadi as ca
 import numpy as np
 import pytest

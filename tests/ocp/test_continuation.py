@@ -9,7 +9,7 @@ import random
 
 import pytest
 
-from fluid_ocp.ocp.continuation import MULTISTART, Try, track_branches
+from fluid_ocp.ocp.search.continuation import MULTISTART, Try, track_branches
 
 N = 7
 VALUE = {"A": lambda i: 2.0 + 0.1 * i, "B": lambda i: 1.0 + 0.1 * i,

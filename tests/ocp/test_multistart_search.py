@@ -1,11 +1,11 @@
-"""Screen-then-polish multistart (ocp.multistart.search) on a problem with two known basins."""
+"""Screen-then-polish multistart (ocp.search.multistart.search) on a problem with two known basins."""
 import casadi as ca
 import numpy as np
 import pytest
 
 from fluid_ocp.ocp import OCP
 from fluid_ocp.ocp.guess import linear_guess
-from fluid_ocp.ocp.multistart import cluster, search
+from fluid_ocp.ocp.search.multistart import cluster, search
 
 # x' = u, |u| <= 2, x(0) = 0, tf = 1; minimize phi(x(1)) = (x^2 - 1)^2 + 0.3 x.
 # Two local minima: x(1) near -1 (phi ~ -0.30, the lower) and near +1 (phi ~ +0.30).

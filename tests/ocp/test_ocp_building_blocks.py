@@ -8,7 +8,7 @@ from fluid_ocp import ocp
 from fluid_ocp.ocp import OCP
 from fluid_ocp.ocp.guess import simulate_guess
 from fluid_ocp.ocp.layout import Layout
-from fluid_ocp.ocp.shooting import rk4_step
+from fluid_ocp.ocp.transcriptions.shooting import rk4_step
 from ocp_cases import (METHODS, brachistochrone, double_integrator_dynamics, forced_pendulum,
                        min_time_double_integrator)
 
@@ -221,7 +221,7 @@ def test_fixed_step_guess_is_classical_rk4():
 @pytest.mark.parametrize("value, setting", [("", None), ("1", True), (" Yes ", True), ("on", True),
                                             ("0", False), ("off", False), ("NO", False), ("junk", None)])
 def test_ocp_compile_is_read_in_one_place(monkeypatch, value, setting):
-    from fluid_ocp.ocp.transcription import compile_setting, default_compile
+    from fluid_ocp.ocp.transcriptions.base import compile_setting, default_compile
     from fluid_ocp.problems.solve import search_compile
 
     monkeypatch.setenv("OCP_COMPILE", value)

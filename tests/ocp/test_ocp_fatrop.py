@@ -1,4 +1,4 @@
-"""The fatrop backend (ocp.fatrop): the same NLP as IPOPT's, laid out stage by stage.
+"""The fatrop backend (ocp.solvers.fatrop): the same NLP as IPOPT's, laid out stage by stage.
 
 Each test compares the two NLP solvers on one transcription (one property each): both are
 interior-point methods on the same KKT conditions, so at a strict local optimum they agree
@@ -13,8 +13,8 @@ from ocp_cases import (KNOWN_OPTIMA, METHODS, bryson_denham, known_case, linear_
                        linear_quadratic_coupled, min_time_double_integrator)
 
 from fluid_ocp import ocp
-from fluid_ocp.ocp import codegen
-from fluid_ocp.ocp.fatrop import StageNLP, compiled_kernel
+from fluid_ocp.ocp.derivatives import codegen
+from fluid_ocp.ocp.solvers.fatrop import StageNLP, compiled_kernel
 
 SAME = 1e-6       # relative agreement of the two solvers' optima
 
@@ -110,7 +110,7 @@ def test_fatrop_exception_is_a_failed_result():
 @pytest.mark.skipif(codegen.compiler() is None, reason="no C compiler")
 @pytest.mark.parametrize("method", METHODS)
 def test_fatrop_compiled_kernel_derivatives_equal_casadi_ad(method):
-    """The compiled kernel with its own Jacobian and Hessian (ocp.fatrop.compiled_kernel)
+    """The compiled kernel with its own Jacobian and Hessian (ocp.solvers.fatrop.compiled_kernel)
     gives fatrop the same iterates as CasADi's AD of the symbolic kernel."""
     runs = []
     for compile in (False, True):
@@ -131,9 +131,9 @@ STAGE_CASES = {"min-time-di": min_time_double_integrator, "bryson-denham": bryso
 @pytest.mark.parametrize("case", sorted(STAGE_CASES))
 def test_stage_derivatives_equal_casadi_ad_of_the_stage_nlp(case, method):
     """Jacobian, Lagrangian gradient and full Hessian assembled from the interval's own
-    derivatives (ocp.stage_derivatives) against CasADi's AD of the stage NLP, at a random
+    derivatives (ocp.derivatives.stage) against CasADi's AD of the stage NLP, at a random
     point with random multipliers."""
-    from fluid_ocp.ocp.stage_derivatives import StageDerivatives
+    from fluid_ocp.ocp.derivatives.stage import StageDerivatives
 
     tr = ocp.make_transcription(STAGE_CASES[case](), method, 6)
     stage = StageNLP(tr)
@@ -229,7 +229,7 @@ def test_fatrop_nlp_functions_equal_casadi_ad_of_the_stage_nlp(case, method):
     nlp_grad_f, nlp_hess_l: both its outputs) equal CasADi's AD of the stage NLP, at points visited in the
     order A, B, A, B (the callbacks memoize by input), and the reverse derivative's Jacobian,
     asked for every block (fatrop's Hessian never asks for J'), is exact too."""
-    from fluid_ocp.ocp.stage_derivatives import StageDerivatives
+    from fluid_ocp.ocp.derivatives.stage import StageDerivatives
 
     problem = _nonlinear_free_time_problem() if case == "nonlinear-free-time" else min_time_double_integrator()
     tr = ocp.make_transcription(problem, method, 5)

@@ -1,4 +1,4 @@
-"""The condensed active-set SQP (ocp.sqp): IPOPT's optima in a few iterations from a warm start.
+"""The condensed active-set SQP (ocp.solvers.sqp): IPOPT's optima in a few iterations from a warm start.
 
 The SQP is a local method: on a convex problem it is exact from any start (one QP), on the
 others it is started near an optimum, which is what sweeps and refinement give it. Each test
@@ -13,7 +13,7 @@ from ocp_cases import (KNOWN_OPTIMA, METHODS, brachistochrone, bryson_denham, kn
                        linear_quadratic_coupled)
 
 from fluid_ocp import ocp
-from fluid_ocp.ocp import sqp
+from fluid_ocp.ocp.solvers import sqp
 
 SAME = 1e-6       # relative agreement of the two solvers' optima (both stop at a 1e-8 residual)
 

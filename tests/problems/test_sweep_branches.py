@@ -3,14 +3,14 @@
 The per-point multistart is made deliberately poor at every point but the last: it starts
 from the first gait (mass circling at +sdot_max, rotor at +Omega_max), which lands on a local
 optimum 30-60 % above the others at N = 16. Plain continuation up from the first point stays
-on that branch; tracking (ocp.continuation) must carry the last point's branch down to every
+on that branch; tracking (ocp.search.continuation) must carry the last point's branch down to every
 point.
 """
 import numpy as np
 import pytest
 
 from fluid_ocp import problems
-from fluid_ocp.ocp.continuation import Try, track_branches
+from fluid_ocp.ocp.search.continuation import Try, track_branches
 from fluid_ocp.ocp.guess import from_solution
 from fluid_ocp.problems.build import build, gait_builders
 from fluid_ocp.problems.solve import solve

@@ -46,6 +46,6 @@ def test_primal_dual_warm_start_reaches_the_primal_start_optimum(steps, step):
 
 
 def test_primal_dual_warm_start_takes_fewer_iterations(steps):
-    # measured 7 + 11 + 21 = 39 against 13 + 17 + 16 = 46 (ocp.transcription.WARM_START)
+    # measured 7 + 11 + 21 = 39 against 13 + 17 + 16 = 46 (ocp.transcriptions.base.WARM_START)
     assert (sum(pd.stats["iterations"] for pd, _ in steps)
             < sum(p.stats["iterations"] for _, p in steps))

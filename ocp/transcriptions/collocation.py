@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .transcription import Transcription
+from .base import Transcription
 
 __all__ = ["CollocationScheme", "collocation_scheme", "DirectCollocation", "SCHEMES", "CONTROLS"]
 
@@ -135,9 +135,9 @@ class DirectCollocation(Transcription):
         control, interval k's polynomial extrapolated to its end equal to interval k+1's
         extrapolated to its start (:meth:`control_link`); degree >= 2.
     expand : bool
-        See :class:`~ocp.transcription.Transcription`.
+        See :class:`~ocp.transcriptions.base.Transcription`.
     **engine
-        ``derivatives``, ``compile``, ``threads``: see :class:`~ocp.transcription.Transcription`.
+        ``derivatives``, ``compile``, ``threads``: see :class:`~ocp.transcriptions.base.Transcription`.
 
     Notes
     -----

@@ -7,7 +7,7 @@ Jacobian (2.5 ms per call at N = 100, one RK4 step). Here the stage NLP's ``f`` 
 the outputs of two functions whose derivatives are given:
 
 * each one's Jacobian (``jac:g:x``, ``grad:f:x``) is the mapped local Jacobian of
-  :mod:`ocp.derivatives` scattered into the stage layout by one constant sparse matrix;
+  :mod:`ocp.derivatives.structured` scattered into the stage layout by one constant sparse matrix;
 * each one's reverse derivative (its part of the Lagrangian's gradient, ``sigma f`` or
   ``lam' g``) and that derivative's Jacobian (the part's Hessian) come from ONE mapped
   evaluation of the interval's ``interval_lag`` (gradient and Hessian from one graph) and the
@@ -49,13 +49,13 @@ from typing import Optional
 import casadi as ca
 import numpy as np
 
-from .derivatives import _assembly, _gradient_assembly, _hessian_triplets
+from .structured import _assembly, _gradient_assembly, _hessian_triplets
 
 __all__ = ["StageDerivatives", "stage_derivatives"]
 
 
 def stage_derivatives(stage) -> Optional["StageDerivatives"]:
-    """The stage derivatives of a :class:`~ocp.fatrop.StageNLP`, or None when they do not apply
+    """The stage derivatives of a :class:`~ocp.solvers.fatrop.StageNLP`, or None when they do not apply
     (CasADi AD derivatives, or the Mayer term and the boundary conditions on different copies
     of a free final time)."""
     tr = stage.transcription

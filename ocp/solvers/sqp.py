@@ -11,7 +11,7 @@ equality-constrained phase (Morales, Nocedal & Wu, "A sequential quadratic progr
 algorithm with an additional equality constrained phase", IMA J. Numer. Anal. 32, 2012):
 
 1. evaluate f, its gradient, g, its Jacobian J and the exact Hessian H of the Lagrangian
-   (the transcription's own derivatives, :mod:`ocp.derivatives`);
+   (the transcription's own derivatives, :mod:`ocp.derivatives.structured`);
 2. condense: the dynamic variables D (the states after the first node and the internal
    collocation states) are eliminated with the linearized gap-closing and collocation rows,
    ``d_D = M d_I + m`` (their Jacobian block is square), leaving the independent variables I
@@ -51,7 +51,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 from threadpoolctl import threadpool_limits
 
-from .interrupt import interruptible
+from ..interrupt import interruptible
 
 __all__ = ["solve", "options", "reduced_hessian", "DEFAULTS", "OPTION_NAMES", "COUNTS",
            "kkt_residual"]

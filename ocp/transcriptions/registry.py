@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from typing import Dict, Optional, Tuple, Type
 
+from ..guess import Guess
+from ..solution import Solution
+from .base import Transcription
 from .collocation import DirectCollocation
-from .guess import Guess
 from .shooting import MultipleShooting
-from .solution import Solution
-from .transcription import Transcription
 
 __all__ = ["TRANSCRIPTIONS", "make_transcription", "split_options", "solve_single"]
 
@@ -22,7 +22,7 @@ SOLVE_OPTIONS = ("ipopt", "verbose", "max_seconds", "verify", "nlp", "fatrop", "
 #: Options accepted by at least one transcription constructor.
 TRANSCRIPTION_OPTIONS = ("degree", "scheme", "controls", "substeps", "check_points", "expand",
                          "derivatives", "compile", "threads")
-#: Options every transcription accepts (see :class:`~ocp.transcription.Transcription`).
+#: Options every transcription accepts (see :class:`~ocp.transcriptions.base.Transcription`).
 ENGINE_OPTIONS = ("expand", "derivatives", "compile", "threads")
 
 

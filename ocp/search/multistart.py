@@ -8,10 +8,10 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from .guess import Guess, linear_guess, perturb
+from ..guess import Guess, linear_guess, perturb
+from ..solution import Solution
+from ..transcriptions.registry import solve_single
 from .refine import refine as refine_solve
-from .registry import solve_single
-from .solution import Solution
 
 __all__ = ["multistart", "search", "cluster", "Run"]
 
@@ -44,7 +44,7 @@ def multistart(problem, starts: int = 4, seed: int = 0,
     scale : float
         Relative size of the random perturbations.
     refine, tol, max_passes, switches
-        Refine each start (see :func:`ocp.refine.refine`); `switches` implies `refine`.
+        Refine each start (see :func:`ocp.search.refine.refine`); `switches` implies `refine`.
     progress : callable, optional
         ``progress(done, total, best)`` after every run: runs finished, runs planned and the
         best successful objective so far (NaN before the first success). The caller draws it.
@@ -153,9 +153,9 @@ def _init_worker(make_problem, make_start, method, options, screen_options=None)
 
 def _transcription(mesh):
     """The cached screen transcription of `mesh` (the screen's options; the polish builds its
-    own through :func:`ocp.refine.refine`)."""
-    from .mesh import Mesh
-    from .registry import make_transcription, split_options
+    own through :func:`ocp.search.refine.refine`)."""
+    from ..mesh import Mesh
+    from ..transcriptions.registry import make_transcription, split_options
 
     mesh = Mesh.coerce(mesh)
     cache = _WORK["transcriptions"]
@@ -176,7 +176,7 @@ def _screen_task(index: int, mesh) -> Run:
     """Solve start `index` on `mesh` in this process (never raises)."""
     import time
 
-    from .registry import split_options
+    from ..transcriptions.registry import split_options
 
     start = time.perf_counter()
     try:
@@ -205,7 +205,7 @@ def _hop_task(index: int, screened: Run, mesh, hops: int, seed: int) -> Run:
     """
     import time
 
-    from .registry import split_options
+    from ..transcriptions.registry import split_options
 
     start = time.perf_counter()
     rng = np.random.default_rng([seed, index])
@@ -228,7 +228,7 @@ def _hop_task(index: int, screened: Run, mesh, hops: int, seed: int) -> Run:
 
 
 def _polish_task(index: int, screened: Run, mesh, refine_options: dict) -> Run:
-    """Mesh refinement (:func:`ocp.refine.refine`) from a screened run, in this process."""
+    """Mesh refinement (:func:`ocp.search.refine.refine`) from a screened run, in this process."""
     import time
 
     start = time.perf_counter()
@@ -355,7 +355,7 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
     jobs : int
         Worker processes.
     polish : int
-        Distinct optima (lowest first) refined with :func:`ocp.refine.refine`.
+        Distinct optima (lowest first) refined with :func:`ocp.search.refine.refine`.
     tol, max_passes, switches
         Refinement settings.
     rel : float
@@ -393,14 +393,14 @@ def search(make_problem: Callable[[], object], make_start: Callable[[object, int
     """
     import time
 
-    from .mesh import Mesh
-    from .registry import solve_single
+    from ..mesh import Mesh
+    from ..transcriptions.registry import solve_single
 
     if min_starts < 1:
         raise ValueError(f"min_starts must be >= 1, got {min_starts}")
     t0 = time.monotonic()
     if jobs > 1:          # compile once here (to the disk cache), not once per worker
-        from .registry import make_transcription, split_options
+        from ..transcriptions.registry import make_transcription, split_options
         for phase in ({**options, **(screen_options or {})}, options):
             if phase.get("compile"):
                 make_transcription(make_problem(), method, mesh, **split_options(phase)[0])

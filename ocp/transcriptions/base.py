@@ -28,25 +28,25 @@ from typing import Dict, Optional, Tuple
 import casadi as ca
 import numpy as np
 
-from . import fatrop as fatrop_backend
-from . import sqp as sqp_backend
-from .derivatives import StructuredDerivatives, local_derivatives
-from .guess import Guess, linear_guess
-from .interrupt import interruptible
-from .layout import Layout
-from .mesh import Mesh
-from .scaling import auto_scaling, scaled_problem
-from .solution import Solution, map_status, status_message
-from .verify import verify as verify_solution
+from ..derivatives.scaling import auto_scaling, scaled_problem
+from ..derivatives.structured import StructuredDerivatives, local_derivatives
+from ..guess import Guess, linear_guess
+from ..interrupt import interruptible
+from ..layout import Layout
+from ..mesh import Mesh
+from ..solution import Solution, map_status, status_message
+from ..solvers import fatrop as fatrop_backend
+from ..solvers import sqp as sqp_backend
+from ..verify import verify as verify_solution
 
 __all__ = ["Transcription", "DERIVATIVES", "NLP_SOLVERS", "default_compile", "compile_setting"]
 
 #: How IPOPT's derivatives are formed: from the interval's own derivatives ("structured",
-#: see :mod:`ocp.derivatives`) or by CasADi's AD of the whole NLP ("casadi").
+#: see :mod:`ocp.derivatives.structured`) or by CasADi's AD of the whole NLP ("casadi").
 DERIVATIVES = ("structured", "casadi")
 #: NLP solvers of :meth:`Transcription.solve`: IPOPT on the engine's layout, fatrop on the
-#: same NLP laid out stage by stage (:mod:`ocp.fatrop`), or the condensed active-set SQP for
-#: warm starts (:mod:`ocp.sqp`).
+#: same NLP laid out stage by stage (:mod:`ocp.solvers.fatrop`), or the condensed active-set SQP for
+#: warm starts (:mod:`ocp.solvers.sqp`).
 NLP_SOLVERS = ("ipopt", "fatrop", "sqp")
 
 
@@ -108,12 +108,12 @@ class Transcription:
         set False for models with nodes that cannot be expanded).
     derivatives : {"structured", "casadi"}
         "structured" (default): IPOPT gets the NLP's gradient, Jacobian and Hessian
-        assembled from ONE interval's symbolic derivatives (:mod:`ocp.derivatives`);
+        assembled from ONE interval's symbolic derivatives (:mod:`ocp.derivatives.structured`);
         "casadi": CasADi's AD of the whole NLP. Both are exact. "structured" falls back to
         "casadi" (with a warning) when the kernel cannot be written in SX.
     compile : bool, optional
         Compile the interval kernel and its derivatives to C, cached on disk
-        (:mod:`ocp.codegen`); falls back to pure CasADi when no compiler works.
+        (:mod:`ocp.derivatives.codegen`); falls back to pure CasADi when no compiler works.
         Default: ``$OCP_COMPILE``, else off. Needs ``derivatives="structured"``.
     threads : int
         Threads evaluating the mapped interval functions (structured derivatives only).
@@ -346,7 +346,7 @@ class Transcription:
                scale: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> ca.Function:
         """The IPOPT solver for the given options (cached; creation counts as build time).
 
-        `scale`: ``(d, e)`` variable and constraint scales (:mod:`ocp.scaling`), or None.
+        `scale`: ``(d, e)`` variable and constraint scales (:mod:`ocp.derivatives.scaling`), or None.
         """
         ipopt = dict(ipopt or {})
         key = repr((sorted(ipopt.items()), bool(verbose),
@@ -387,21 +387,21 @@ class Transcription:
             Re-simulate the solution independently (:func:`ocp.verify.verify`).
         nlp : {"ipopt", "fatrop", "sqp"}
             The NLP solver (:data:`NLP_SOLVERS`); "fatrop" solves the same NLP laid out
-            stage by stage (:mod:`ocp.fatrop`), translating the `ipopt` options it shares
+            stage by stage (:mod:`ocp.solvers.fatrop`), translating the `ipopt` options it shares
             (``max_iter``, ``tol``, ...); "sqp" is the condensed active-set SQP for warm
-            starts (:mod:`ocp.sqp`: a local method, few iterations from a neighbour's
+            starts (:mod:`ocp.solvers.sqp`: a local method, few iterations from a neighbour's
             optimum with its multipliers), taking ``max_iter`` and ``tol`` from `ipopt`.
         fatrop : dict, optional
             fatrop's own options, passed through (with ``nlp="fatrop"``). fatrop has no
             time limit: `max_seconds` applies to IPOPT and the SQP only.
         sqp : dict, optional
-            The SQP's own options (with ``nlp="sqp"``, :data:`ocp.sqp.DEFAULTS`). When the
+            The SQP's own options (with ``nlp="sqp"``, :data:`ocp.solvers.sqp.DEFAULTS`). When the
             SQP fails and ``fallback`` is on (the default), IPOPT solves from the same start:
             its solution is returned, ``stats["sqp"]`` records the SQP's attempt, and
             ``stats["iterations"]`` and ``stats["t_solve"]`` count both.
         scaling : bool
             Scale variables and defect rows from the bounds and the initial point
-            (:mod:`ocp.scaling`; IPOPT only); the solution is returned unscaled.
+            (:mod:`ocp.derivatives.scaling`; IPOPT only); the solution is returned unscaled.
 
         Returns
         -------

@@ -6,10 +6,10 @@ from typing import Optional
 
 import numpy as np
 
-from .guess import Guess, from_solution
-from .mesh import Mesh
-from .registry import solve_single
-from .solution import Solution
+from ..guess import Guess, from_solution
+from ..mesh import Mesh
+from ..solution import Solution
+from ..transcriptions.registry import solve_single
 
 __all__ = ["refine"]
 
@@ -59,7 +59,7 @@ def refine(problem, method: str = "multiple-shooting", mesh=50, guess: Optional[
         Fraction of a control's bound range above which a jump between neighbouring
         intervals counts as a switch (e.g. 0.25); None: refine on the defect only.
     **options
-        Transcription and solve options (see :func:`ocp.registry.split_options`).
+        Transcription and solve options (see :func:`ocp.transcriptions.registry.split_options`).
 
     Returns
     -------

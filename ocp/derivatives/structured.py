@@ -14,7 +14,7 @@ The three functions go to IPOPT through the ``grad_f``, ``jac_g`` and ``hess_lag
 options of ``casadi.nlpsol``; the NLP's values (``f``, ``g``) keep coming from the
 transcription's own expression graph. The local functions are SX (pure CasADi) or, with
 ``compile=True``, the same functions compiled to C and loaded from the disk cache of
-:mod:`ocp.codegen`.
+:mod:`ocp.derivatives.codegen`.
 """
 
 from __future__ import annotations

@@ -5,8 +5,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .numeric import numeric
-from .transcription import Transcription
+from ..numeric import numeric
+from .base import Transcription
 
 __all__ = ["MultipleShooting", "rk4_step"]
 
@@ -50,9 +50,9 @@ class MultipleShooting(Transcription):
         interval, equally spaced: ``check_points + 1`` must divide `substeps` (default 0:
         at the nodes only; ``substeps - 1``: at every sub-step).
     expand : bool
-        See :class:`~ocp.transcription.Transcription`.
+        See :class:`~ocp.transcriptions.base.Transcription`.
     **engine
-        ``derivatives``, ``compile``, ``threads``: see :class:`~ocp.transcription.Transcription`.
+        ``derivatives``, ``compile``, ``threads``: see :class:`~ocp.transcriptions.base.Transcription`.
 
     Notes
     -----

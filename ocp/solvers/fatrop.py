@@ -16,8 +16,8 @@ the KKT system stage by stage, which needs the NLP in its own layout, given expl
   stage N holds the path constraints at the last node and the boundary conditions on
   ``x_N``.
 
-fatrop's derivatives are the transcription's interval derivatives (:mod:`ocp.derivatives`)
-scattered into the stage layout (:mod:`ocp.stage_derivatives`, :data:`DERIVATIVES`).
+fatrop's derivatives are the transcription's interval derivatives (:mod:`ocp.derivatives.structured`)
+scattered into the stage layout (:mod:`ocp.derivatives.stage`, :data:`DERIVATIVES`).
 The interval kernel is the transcription's own (mapped with ``Function.map``); results are
 mapped back to the engine's layout (:class:`~ocp.layout.Layout`), so the
 :class:`~ocp.solution.Solution` (costates from the continuity multipliers, verification,
@@ -34,9 +34,9 @@ from typing import Dict, Optional
 import casadi as ca
 import numpy as np
 
-from . import codegen
-from .interrupt import interruptible
-from .stage_derivatives import stage_derivatives
+from ..derivatives import codegen
+from ..derivatives.stage import stage_derivatives
+from ..interrupt import interruptible
 
 __all__ = ["StageNLP", "FATROP_STATUS", "fatrop_status", "solve", "UnsupportedStructure",
            "OPTION_NAMES"]
@@ -59,7 +59,7 @@ WARM_START = {"mu_init": 1e-4, "bound_push": 1e-8}
 
 
 #: How fatrop's derivatives are formed: "structured" (the interval's own Jacobian and Hessian
-#: scattered into the stage layout, :mod:`ocp.stage_derivatives`) or "casadi" (CasADi's AD of
+#: scattered into the stage layout, :mod:`ocp.derivatives.stage`) or "casadi" (CasADi's AD of
 #: the stage NLP's graph, over the compiled kernel with its derivatives when compiled). A
 #: transcription's attribute ``fatrop_derivatives`` overrides it.
 DERIVATIVES = "structured"
@@ -296,7 +296,7 @@ def _solver(tr, options: dict, verbose: bool) -> ca.Function:
                 "error_on_fail": False, "show_eval_warnings": bool(verbose)}
         # CasADi's fatrop plugin takes no grad_f / jac_g / hess_lag options: its derivatives
         # are CasADi's AD of the NLP it is given; "structured" gives it f and g through one
-        # function whose derivatives are the interval's own (ocp.stage_derivatives), "casadi"
+        # function whose derivatives are the interval's own (ocp.derivatives.stage), "casadi"
         # the stage graph itself (MX over the mapped kernel; expanding the whole NLP to SX
         # evaluates no faster and takes 12 s to build at N = 100)
         tr._solvers[key] = ca.nlpsol(tr.name.replace("-", "_") + "_fatrop", "fatrop", nlp, opts)

@@ -8,7 +8,7 @@ attempt's setup (not accumulated):
    the fitted estimate of :func:`ocp.guess.estimate_tf`, half or twice the first guess, the
    first of these more than 10 % away from it;
 3. ``default guess``: the engine's own default guess (only when the caller gave one);
-4. ``transcription``: the other transcription of :data:`ocp.registry.TRANSCRIPTIONS`.
+4. ``transcription``: the other transcription of :data:`ocp.transcriptions.registry.TRANSCRIPTIONS`.
 
 It stops at the first success or when the budget (a number of extra attempts and, optionally,
 seconds) is spent. Every attempt is recorded in ``Solution.attempts``; the returned solution
@@ -23,9 +23,9 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
-from .guess import Guess, estimate_tf, linear_guess, perturb
-from .registry import TRANSCRIPTIONS, solve_single
-from .solution import Solution
+from ..guess import Guess, estimate_tf, linear_guess, perturb
+from ..solution import Solution
+from ..transcriptions.registry import TRANSCRIPTIONS, solve_single
 
 __all__ = ["solve_with_retries", "RETRY_STEPS", "NOT_RETRIED"]
 
@@ -99,7 +99,7 @@ def solve_with_retries(problem, method: str = "multiple-shooting", mesh=50,
     retry_seconds : float, optional
         No new attempt starts once this much wall time has been spent in all.
     **options
-        As :func:`ocp.registry.solve_single` (transcription and solve options).
+        As :func:`ocp.transcriptions.registry.solve_single` (transcription and solve options).
 
     Returns
     -------

@@ -20,7 +20,9 @@ class Mesh:
     Parameters
     ----------
     fractions : sequence of float
-        Positive relative interval lengths; normalized to sum to one.
+        Positive relative interval lengths; normalized to sum to one (fractions that already
+        sum to one within rounding are kept as they are, so ``Mesh(m.fractions) == m``: a mesh
+        rebuilt from its fractions, e.g. in another process, has the same grid signature).
     """
 
     fractions: Tuple[float, ...]
@@ -31,7 +33,10 @@ class Mesh:
             raise ValueError("a mesh needs at least one interval")
         if not np.all(np.isfinite(f)) or np.any(f <= 0):
             raise ValueError("mesh fractions must be finite and positive")
-        object.__setattr__(self, "fractions", tuple((f / f.sum()).tolist()))
+        total = f.sum()
+        if abs(total - 1.0) > 4 * np.finfo(float).eps * f.size:
+            f = f / total
+        object.__setattr__(self, "fractions", tuple(f.tolist()))
 
     @classmethod
     def uniform(cls, intervals: int) -> "Mesh":

@@ -52,6 +52,16 @@ def test_mesh_split_and_nodes():
         ocp.Mesh((1.0, -1.0))
 
 
+@pytest.mark.parametrize("mesh", [ocp.Mesh.uniform(7),
+                                  ocp.Mesh.uniform(7).split([False] * 6 + [True]).split([True] + [False] * 7)])
+def test_a_mesh_rebuilt_from_its_fractions_is_the_same_mesh(mesh):
+    # seven sevenths sum to 1 - 2.2e-16 in floating point: renormalized again, the fractions
+    # move by an ulp and the rebuilt mesh has another grid signature (no warm start, no revive)
+    assert ocp.Mesh(mesh.fractions) == mesh
+    assert ocp.Mesh(ocp.Mesh(mesh.fractions).fractions).fractions == mesh.fractions
+    assert sum(mesh.fractions) == pytest.approx(1.0, abs=1e-15)
+
+
 def test_layout_round_trip():
     layout = Layout("w", [("X", (2, 3)), ("Z", (0, 2)), ("U", (1, 2)), ("tf", (1, 1))])
     X = np.arange(6.0).reshape(2, 3)

@@ -234,18 +234,10 @@ def cmd_solve(args) -> int:
 
 
 def how_sure(ms: dict) -> str:
-    """The multistart line of `ocp solve`: starts, distinct optima, how many reached the best."""
-    s = ms["spread"]
-    line = (f"{ms['starts']} starts: local optima from {s['min']:.6g} to {s['max']:.6g}"
-            if math.isfinite(s["min"]) else f"{ms['starts']} starts: none succeeded")
-    if "optima" in ms:
-        hops = ms.get("hops") or []
-        tried = sum(int(h["tries"]) for h in hops)
-        hopped = f" and {tried} hops from {len(hops)} of their optima" if hops else ""
-        line = (f"{ms['starts']} starts{hopped} in {ms['seconds']['total']:.1f}s ({ms['jobs']} jobs, N = "
-                f"{ms['intervals']}): {len(ms['optima'])} distinct optima, {ms['reached_best']} "
-                f"reached the best within 1e-4" + ("" if ms["confirmed"] else " (unconfirmed)"))
-    return line
+    """The multistart line of `ocp solve` (:func:`fluid_ocp.problems.solve.search_text`)."""
+    from fluid_ocp.problems.solve import search_text
+
+    return search_text(ms)
 
 
 def cmd_sweep(args) -> int:

@@ -18,7 +18,9 @@ from fluid_ocp.models.analytic.members import wrap_angle
 from fluid_ocp.models.curves import Circle
 from fluid_ocp.models.reduced import LEVEL_SET, STATE
 from fluid_ocp.ocp.guess import Guess, from_solution
-from fluid_ocp.ocp.search.multistart import multistart, search
+from fluid_ocp.ocp.search.multistart import multistart
+from fluid_ocp.ocp.search.grid import ScreenGrid
+from fluid_ocp.ocp.search.strategy import Search, search
 from fluid_ocp.ocp.solution import format_summary, starts_text, status_text
 from fluid_ocp.ocp.transcriptions.base import compile_setting
 
@@ -26,6 +28,7 @@ from .build import Built, build, gait_builders, start_sequence
 from .full_check import deviations
 from .holdbox import HOLD_KINDS, box_limit
 from .seeds import start_guesses
+from .starts import gait_periods
 from .spec import ProblemError, ProblemSpec
 from .status import SUCCESS, honest_status
 from .tables import ResultTables, Table, result_tables
@@ -40,16 +43,18 @@ POLISH_FINISH = 2          # ... the lowest 2 of them after POLISH_FIRST passes 
 POLISH_FIRST = 3
 POLISH_SWITCHES = 0.25     # the polish also refines around bang-bang switches (ocp.search.refine)
 POLISH_PASSES = 6          # refinement passes of the polish (the reference search's setting)
-# the screen only ranks basins: one RK4 step per interval and compiled kernels (the polish and
-# the result keep the problem's own settings). Screening transfer-circle's first starts in 2
-# processes: 60 starts in 4.5 s wall with these, 30 starts in 11.8 s with 4 steps, uncompiled
-SCREEN_SUBSTEPS = 1
+# the screen only ranks basins, on a grid of its own (screen_grid) with compiled kernels; the
+# polish and the result keep the problem's own settings. Its RK4 steps are at most a stroke /
+# RK4_PER_STROKE: with one step per interval of the estimated grid, a generated body whose
+# horizon was 6x the estimate screened at T = 55, at T = 90 with steps of a sixth of a stroke
+RK4_PER_STROKE = 8
 # basin hopping from the HOP_HEADS lowest screened optima, HOPS perturbations each
-# (ocp.search.multistart.search): on transfer-circle 30 hops from the best of 60 screened starts
+# (ocp.search.strategy.search): on transfer-circle 30 hops from the best of 60 screened starts
 # went 4.70756 -> 4.70162 on the screen's grid, below the best of 1000 fresh starts (4.7035)
 HOPS = 15                  # per head on a screen of HOP_GRID intervals, fewer on finer ones
 HOP_GRID = 50              # (a hop's cost grows with N: transfer-slender at Gamma = 0 screens
 HOP_HEADS = 4              #  on N = 163, where 15 hops from each of 2 optima took 3.2 s)
+MAX_STARTS = 400           # the most starts a search screens (its rule usually stops it sooner)
 
 
 @dataclass(repr=False)
@@ -115,7 +120,7 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
     """Solve a validated problem; never raises for a failed solve (see ``Outcome.record``).
 
     A transfer with more than one start (and no `guess`) is a global search
-    (:func:`ocp.search.multistart.search`): its starts (gait plans, then seeded ones,
+    (:func:`ocp.search.strategy.search`): its starts (gait plans, then seeded ones,
     :mod:`problems.starts`) are screened on a grid that resolves the best plan's gait, in
     `jobs` processes (default ``solver.jobs``, else the number of cores), for at least
     `starts` starts and more while `budget` seconds last (default ``solver.budget``); the
@@ -157,19 +162,22 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
     methods = BOTH if method == "both" else (method,)
     if (spec.kind == "transfer" and built.plans and starts > 1 and len(methods) == 1
             and guess is None and not seeds):
-        intervals, why = screening_intervals(built, intervals)
+        grid = screen_grid(built, intervals)
+        n0 = grid.at(built.plans[0].horizon)[0]
         # a search compiles its kernels unless told not to: hundreds of solves repay the
         # compile (once per model, then from the disk cache; pure CasADi without a compiler)
         searching = {**options, "compile": search_compile(compile)}
-        screen = {"substeps": min(SCREEN_SUBSTEPS, sv["substeps"])}
-        sol = search(lambda: built.problem, start_sequence(built), method=method, mesh=intervals,
-                     min_starts=starts, budget=budget, jobs=jobs, polish=POLISH, progress=progress,
-                     max_passes=POLISH_PASSES, screen_options=screen,
-                     hops=max(4, round(HOPS * min(1.0, HOP_GRID / intervals))),
-                     hop_heads=HOP_HEADS, seed=sv["seed"], finish=POLISH_FINISH,
-                     first_passes=POLISH_FIRST,
-                     switches=POLISH_SWITCHES if switches is None else switches, **searching)
-        sol.multistart["grid"] = why
+        screen = {}
+        config = Search(min_starts=starts, max_starts=max(starts, MAX_STARTS), polish=POLISH,
+                        max_passes=POLISH_PASSES, hops=max(4, round(HOPS * min(1.0, HOP_GRID / n0))),
+                        hop_heads=HOP_HEADS, seed=sv["seed"], finish=POLISH_FINISH,
+                        first_passes=POLISH_FIRST, max_seconds=budget or None,
+                        switches=POLISH_SWITCHES if switches is None else switches)
+        sol = search(lambda: built.problem, start_sequence(built), method=method, config=config,
+                     jobs=jobs, progress=progress, screen_options=screen, grid=grid,
+                     horizon=built.plans[0].horizon, **searching)
+        intervals = sol.multistart["intervals"]
+        sol.multistart["grid"] = sol.multistart["regrids"][-1]["why"]
     elif starts > 1 or len(methods) > 1 or seeds:
         gaits = gait_builders(built, starts - 1) if spec.kind == "transfer" else []
         builders = [lambda pr, rng, g=g: g for g in seeds] + gaits
@@ -187,6 +195,30 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
     out.record["analytic_starts"] = seeded
     out.record["options"]["check_points"] = checks
     return out
+
+
+def search_text(ms: dict) -> str:
+    """The search's line of a summary: what ran, and how sure the answer is.
+
+    E.g. "72 starts and 60 hops in 6.1 s (2 jobs, N = 50): 41 distinct optima, the best reached
+    by 3 starts; estimated chance that a lower basin was missed: 9 % (unconfirmed)".
+    """
+    s = ms["spread"]
+    if "missed" not in ms:                        # a plain multistart: no search statistics
+        return (f"{ms['starts']} starts: local optima from {s['min']:.6g} to {s['max']:.6g}"
+                if math.isfinite(s["min"]) else f"{ms['starts']} starts: none succeeded")
+    hops = ms.get("hops") or []
+    tried = sum(int(h["tries"]) for h in hops)
+    hopped = f" and {tried} hops" if hops else ""
+    reached = ms["reached_best"]
+    by = f"by {reached} start{'s' if reached != 1 else ''}" if reached else "by a hop only"
+    line = (f"{ms['starts']} starts{hopped} in {ms['seconds']['total']:.1f} s ({ms['jobs']} jobs, "
+            f"N = {ms['intervals']}): {len(ms['optima'])} distinct optima, the best reached {by}; "
+            f"estimated chance that a lower basin was missed: {100 * ms['missed']:.0f} %"
+            f" ({'confirmed' if ms['confirmed'] else 'unconfirmed'})")
+    if ms.get("cut"):
+        line += "; the wall-clock budget cut the screen (the answer depends on the machine)"
+    return line
 
 
 def search_compile(compile: bool | None) -> bool:
@@ -261,19 +293,18 @@ def _keep_in_box(built: Built, sol: ocp.Solution, options: dict) -> ocp.Solution
     return sol
 
 
-def screening_intervals(built: Built, intervals: int) -> tuple[int, str]:
-    """The screening grid: at least GAIT_RESOLUTION intervals per period of the best plan's
-    gait over its horizon, at least `intervals`, at most MAX_SCREEN_INTERVALS; and why."""
-    if not built.plans:
-        return intervals, f"N = {intervals}: no gait plan reaches the target"
+def screen_grid(built: Built, intervals: int, resolution: float = 1.0) -> ScreenGrid:
+    """The screen's grid as a function of the horizon (:class:`ocp.search.grid.ScreenGrid`):
+    intervals of at most 1 / GAIT_RESOLUTION of the best plan's gait period, RK4 steps of at most
+    1 / RK4_PER_STROKE of the mass's stroke (one revolution on a closed curve, a full stroke on a
+    slider), at least `intervals` and at most MAX_SCREEN_INTERVALS intervals. `resolution` > 1
+    makes both finer (the reference searches screen at 2)."""
+    periods, stroke, circling = gait_periods(built.spec)
+    full = circling if circling is not None else periods[-1]
     best = built.plans[0]
-    need = math.ceil(GAIT_RESOLUTION * best.horizon / best.gait.period)
-    n = min(max(intervals, need), MAX_SCREEN_INTERVALS)
-    why = (f"N = {n}: {GAIT_RESOLUTION} intervals per gait period {best.gait.period:.3g} over "
-           f"the estimated horizon {best.horizon:.3g} need {need}")
-    if need > MAX_SCREEN_INTERVALS:
-        why += f" (capped at {MAX_SCREEN_INTERVALS}; the gait is not resolved)"
-    return n, why
+    return ScreenGrid(control_step=best.gait.period / (GAIT_RESOLUTION * resolution),
+                      integration_step=full / (RK4_PER_STROKE * resolution),
+                      min_intervals=intervals, max_intervals=int(MAX_SCREEN_INTERVALS * resolution))
 
 
 def outcome(built: Built, sol: ocp.Solution, **settings) -> Outcome:

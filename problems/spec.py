@@ -173,7 +173,7 @@ SOLVER_DEFAULTS = {"method": "multiple-shooting", "intervals": 40, "degree": 3,
                    "scheme": "legendre", "substeps": 4, "starts": 1, "tf_min": 0.0,
                    "tf_max": 100.0, "refine": False, "refine_switches": None, "max_iter": 3000,
                    "seed": 0, "nlp": "ipopt",
-                   "jobs": None, "budget": 2.0}   # jobs None: the number of cores
+                   "jobs": None, "budget": None}   # jobs None: the number of cores; budget None: no clock
 
 
 @dataclass(frozen=True)

@@ -23,6 +23,7 @@ from __future__ import annotations
 import os
 import time
 import warnings
+from dataclasses import replace
 from typing import Dict, Optional, Tuple
 
 import casadi as ca
@@ -460,6 +461,16 @@ class Transcription:
             result, stats = None, {"return_status": f"exception: {err}"}
         seconds = time.perf_counter() - start
         return self._finish(self._make_solution(result, stats, w0, seconds), verify)
+
+    def revive(self, solution: Solution) -> Solution:
+        """`solution`, made on this very grid, with this transcription's dense state and control
+        attached again (they hold CasADi objects and are dropped when a solution crosses a
+        process boundary, see :class:`ocp.search.runs.Run`)."""
+        if solution.signature != self.signature:
+            raise ValueError("revive: the solution was made on another grid or transcription")
+        values = self.w_layout.unpack_num(np.asarray(solution.w, float))
+        return replace(solution, dense=self.dense_state(values, solution.t),
+                       dense_control=self.dense_control(values, solution.t))
 
     def _finish(self, solution: Solution, verify: bool) -> Solution:
         if verify:

@@ -1,11 +1,14 @@
-"""Screen-then-polish multistart (ocp.search.multistart.search) on a problem with two known basins."""
+"""The global search (ocp.search.strategy.search) on problems with known basins."""
 import casadi as ca
 import numpy as np
 import pytest
 
 from fluid_ocp.ocp import OCP
+from fluid_ocp.ocp import Transcription
 from fluid_ocp.ocp.guess import linear_guess
-from fluid_ocp.ocp.search.multistart import cluster, search
+from fluid_ocp.ocp.search import strategy
+from fluid_ocp.ocp.search.cluster import cluster
+from fluid_ocp.ocp.search.strategy import Search, search
 
 # x' = u, |u| <= 2, x(0) = 0, tf = 1; minimize phi(x(1)) = (x^2 - 1)^2 + 0.3 x.
 # Two local minima: x(1) near -1 (phi ~ -0.30, the lower) and near +1 (phi ~ +0.30).
@@ -31,9 +34,10 @@ class Starts:
         return linear_guess(problem, u=[self.levels[i % len(self.levels)]])
 
 
-def _run(levels, jobs=1, starts=None):
-    return search(two_basins, Starts(levels), mesh=8, min_starts=starts or len(levels), jobs=jobs,
-                  verify=False)
+def _run(levels, jobs=1, starts=None, **config):
+    n = starts or len(levels)
+    return search(two_basins, Starts(levels), mesh=8, jobs=jobs, verify=False,
+                  config=Search(**{"min_starts": n, "max_starts": n, **config}))
 
 
 def test_search_finds_the_lower_basin_from_a_single_start():
@@ -45,12 +49,37 @@ def test_search_finds_the_lower_basin_from_a_single_start():
 
 
 def test_a_best_reached_by_one_start_is_unconfirmed():
-    assert _run([1.5, 0.9, 1.2, -1.0]).multistart["confirmed"] is False
+    ms = _run([1.5, 0.9, 1.2, -1.0]).multistart
+    assert ms["missed"] == 1.0 and ms["confirmed"] is False
 
 
-def test_a_best_reached_by_two_starts_is_confirmed():
+def test_a_best_reached_by_two_starts_is_no_evidence_yet():
     ms = _run([1.5, -0.5, 1.2, -1.0]).multistart
-    assert ms["reached_best"] == 2 and ms["confirmed"] is True
+    assert ms["reached_best"] == 2 and ms["tail_starts"] == 2 and ms["missed"] == 1.0
+    assert ms["confirmed"] is False
+
+
+def test_the_chance_of_a_missed_basin_is_w_over_n_minus_one_in_the_tail():
+    # 12 starts, 6 of them in the lower basin (the tail of 2 % holds those 6, one optimum)
+    ms = _run([1.5, -0.5] * 6).multistart
+    assert (ms["tail_starts"], ms["tail_optima"]) == (6, 1)
+    assert ms["missed"] == pytest.approx(1 / 5) and ms["confirmed"] is False
+    ms = _run([-0.5] * 22).multistart
+    assert ms["missed"] == pytest.approx(1 / 21) and ms["confirmed"] is True
+
+
+def test_the_screen_stops_by_its_rule_the_same_for_any_jobs():
+    # every start in the same basin: 1 / (n - 1) <= 0.05 first at n = 24 (decisions at 16, 24)
+    for jobs in (1, 2):
+        sol = search(two_basins, Starts([-0.5]), mesh=8, jobs=jobs, verify=False,
+                     config=Search(min_starts=16, max_starts=100, batch=8))
+        assert sol.multistart["starts"] == 24 and sol.multistart["stopped_at"]["missed"] <= 0.05
+
+
+def test_the_work_cap_stops_the_screen():
+    sol = search(two_basins, Starts([1.5, -1.0]), mesh=8, verify=False,
+                 config=Search(min_starts=2, max_starts=100, batch=2, max_work=1))
+    assert sol.multistart["starts"] == 2 and sol.multistart["stopped_at"]["work"] > 1
 
 
 def test_same_result_for_any_number_of_jobs():
@@ -59,13 +88,37 @@ def test_same_result_for_any_number_of_jobs():
     assert one.objective == two.objective
 
 
-def test_budget_runs_at_least_the_minimum_and_more_while_it_lasts():
-    sol = search(two_basins, Starts([1.5, -1.0]), mesh=8, min_starts=2, max_starts=6, budget=60.0,
-                 verify=False)
-    assert sol.multistart["starts"] == 6
-    sol = search(two_basins, Starts([1.5, -1.0]), mesh=8, min_starts=2, max_starts=6, budget=1e-9,
-                 verify=False)
-    assert sol.multistart["starts"] == 2
+def test_a_clock_cap_cuts_the_screen_and_says_so():
+    sol = search(two_basins, Starts([1.5, -1.0]), mesh=8, verify=False,
+                 config=Search(min_starts=2, max_starts=6, batch=2, max_seconds=60.0))
+    assert sol.multistart["starts"] == 6 and sol.multistart["cut"] is False
+    sol = search(two_basins, Starts([1.5, -1.0]), mesh=8, verify=False,
+                 config=Search(min_starts=2, max_starts=6, batch=2, max_seconds=1e-9))
+    assert sol.multistart["starts"] == 2 and sol.multistart["cut"] is True
+
+
+def test_the_answer_is_the_best_polished_run_never_solved_again(monkeypatch):
+    """A re-solve of the winner in the parent can jump to a worse basin (issue 23, defect 1):
+    here any solve after the polish jumps to the upper basin, and the answer must not move."""
+    polish = strategy._polish
+    after = {"polished": False}
+
+    def polish_then_jump(*args, **kwargs):
+        out = polish(*args, **kwargs)
+        after["polished"] = True
+        return out
+    solve = Transcription.solve
+
+    def jumping(self, guess=None, **kwargs):
+        if after["polished"]:
+            guess = linear_guess(self.problem, u=[1.5])        # lands in the upper basin
+        return solve(self, guess, **kwargs)
+    monkeypatch.setattr(strategy, "_polish", polish_then_jump)
+    monkeypatch.setattr(Transcription, "solve", jumping)
+    sol = _run([1.5, -1.0])
+    best = min(p["objective"] for p in sol.multistart["polished"])
+    assert sol.objective == best == pytest.approx(LOW, abs=1e-8)
+    assert sol.state(0.5).shape == (1,)                        # the dense state is attached
 
 
 def test_cluster_groups_objectives_within_the_relative_tolerance():
@@ -89,8 +142,9 @@ def _rk4_end(steps: int) -> float:
 
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_the_screen_uses_its_own_options_and_the_result_the_problems(jobs):
-    sol = search(_growth, Starts([-0.5]), mesh=8, min_starts=1, jobs=jobs, substeps=4,
-                 screen_options={"substeps": 1}, polish=1, max_passes=1, verify=False)
+    sol = search(_growth, Starts([-0.5]), mesh=8, jobs=jobs, substeps=4,
+                 screen_options={"substeps": 1}, verify=False,
+                 config=Search(min_starts=1, max_starts=1, pilot=1, polish=1, max_passes=1))
     screened = sol.multistart["objectives"][0]
     # 1 RK4 step per interval (to IPOPT's accuracy: the control ends ~1e-9 inside its bound)
     assert screened == pytest.approx(_rk4_end(8), abs=1e-7)
@@ -109,8 +163,9 @@ def _two_basins_drifting() -> OCP:
 
 @pytest.mark.parametrize("finish, intervals", [(1, [8, 32]), (None, [32, 32])])
 def test_a_staged_polish_finishes_only_the_lowest_candidates(finish, intervals):
-    sol = search(_two_basins_drifting, Starts([1.5, -1.0]), mesh=8, min_starts=2, polish=2, finish=finish,
-                 first_passes=1, max_passes=3, tol=1e-14, verify=False)
+    sol = search(_two_basins_drifting, Starts([1.5, -1.0]), mesh=8, verify=False,
+                 config=Search(min_starts=2, max_starts=2, pilot=2, polish=2, finish=finish,
+                               first_passes=1, max_passes=3, tol=1e-14))
     ms = sol.multistart
     assert sorted(p["intervals"] for p in ms["polished"]) == intervals     # 8 -> 16 -> 32
     assert len(sol.history) == (1 + 2 if finish else 3)
@@ -135,10 +190,11 @@ def _ripple_minimum(lo, hi):
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_hops_reach_a_basin_no_start_reached(jobs):
     # both starts end in the basin near x(1) = 0.5; perturbations of its optimum reach lower ones
-    kw = dict(mesh=8, min_starts=2, jobs=jobs, verify=False)
-    without = search(_ripples, Starts([0.5, 0.4]), **kw)
+    kw = dict(mesh=8, jobs=jobs, verify=False)
+    one = dict(min_starts=2, max_starts=2, pilot=2)
+    without = search(_ripples, Starts([0.5, 0.4]), config=Search(**one, hops=0), **kw)
     assert without.objective == pytest.approx(_ripple_minimum(0.2, 0.9), abs=1e-7)
-    sol = search(_ripples, Starts([0.5, 0.4]), hops=20, hop_heads=1, seed=3, **kw)
+    sol = search(_ripples, Starts([0.5, 0.4]), config=Search(**one, hops=20, hop_heads=1, seed=3), **kw)
     ms = sol.multistart
     assert sol.objective == pytest.approx(_ripple_minimum(1.2, 1.9), abs=1e-7)   # the lowest
     assert ms["best"] == ms["starts"]                       # hop 0: index starts + 0

@@ -1,0 +1,103 @@
+"""The search judged on the generated family: the default ``ocp solve`` of every case against
+its reference optimum, and the distribution of gaps, wall times and starts.
+
+Each case (benchmarks/family/, made by benchmarks/family.py) is solved by the command a user
+runs, ``ocp solve FILE --no-plots``, in a fresh process (the wall time includes start-up,
+building, the search, the re-simulation checks and writing the result). The references are
+benchmarks/family_reference.json (benchmarks/family_reference.py: long searches; each value
+is stored with its command). Printed per case: objective, reference, gap, wall and CPU time,
+starts, and how sure the search said it was; then the summary the search is judged by: the
+share of cases within 0.1 % of the reference (target at least 90 %), the worst gap (target
+below 1 %), the median and largest wall time (targets 10 s and 30 s on a 2-core machine with
+a warm kernel cache), the Gamma = 0 cases on their own, and the answers called "confirmed"
+that lie more than 0.1 % above their reference (target: at most 5 % of the confirmed ones).
+
+    python benchmarks/family_bench.py [--only family-03] [--json OUT] [ocp solve flags]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from family import files  # noqa: E402
+from optimality import run_case  # noqa: E402
+
+REFERENCE = HERE / "family_reference.json"
+WITHIN = 1e-3              # "within 0.1 %" of the reference
+SHARE = 0.9                # ... on at least 90 % of the cases
+WORST = 1e-2               # every case within 1 %
+MEDIAN_WALL, MAX_WALL = 10.0, 30.0
+WRONG_CONFIRMED = 0.05     # at most 5 % of the confirmed answers more than 0.1 % high
+
+
+def gap(objective, reference) -> float:
+    if objective is None or reference is None:
+        return math.inf
+    return (objective - reference) / abs(reference)
+
+
+def summary(rows: list[dict]) -> list[str]:
+    """The lines the search is judged by."""
+    gaps = [r["gap"] for r in rows]
+    walls = [r["wall"] for r in rows]
+    within = sum(g <= WITHIN for g in gaps)
+    confirmed = [r for r in rows if r.get("confirmed")]
+    wrong = [r for r in confirmed if r["gap"] > WITHIN]
+    zero = [r for r in rows if r["gamma"] == 0.0]
+    lines = [
+        f"within 0.1 %: {within}/{len(rows)} ({100 * within / len(rows):.0f} %, target {100 * SHARE:.0f} %); "
+        f"worst gap {100 * max(gaps):.3f} % (target < {100 * WORST:g} %)",
+        f"wall: median {statistics.median(walls):.1f} s, max {max(walls):.1f} s "
+        f"(targets {MEDIAN_WALL:g} s, {MAX_WALL:g} s); starts: median "
+        f"{statistics.median([r['starts'] or 0 for r in rows]):g}, "
+        f"range {min(r['starts'] or 0 for r in rows)}-{max(r['starts'] or 0 for r in rows)}",
+        f"confirmed: {len(confirmed)}/{len(rows)}, of them more than 0.1 % above the reference: "
+        f"{len(wrong)} (target at most {100 * WRONG_CONFIRMED:g} % of the confirmed)",
+    ]
+    if zero:
+        lines.append(f"Gamma = 0: {sum(r['gap'] <= WITHIN for r in zero)}/{len(zero)} within 0.1 %, "
+                     f"worst {100 * max(r['gap'] for r in zero):.3f} %, median wall "
+                     f"{statistics.median([r['wall'] for r in zero]):.1f} s")
+    return lines
+
+
+def main(argv=None) -> int:
+    from fluid_ocp.problems import load_problem
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", action="append", default=[])
+    ap.add_argument("--json", type=Path, help="write the rows here (objectives, walls, how sure)")
+    args, extra = ap.parse_known_args(argv)
+    refs = json.loads(REFERENCE.read_text())["cases"] if REFERENCE.exists() else {}
+    print(f"{'case':<10} {'Gamma':>6} {'objective':>11} {'reference':>11} {'gap %':>7} {'wall s':>6} "
+          f"{'cpu s':>6} {'starts':>6}  how sure")
+    rows = []
+    for path in files():
+        if args.only and path.stem not in args.only:
+            continue
+        gamma = float(load_problem(str(path)).params.Gamma)
+        row = run_case(str(path), {}, ["--no-plots", *extra])
+        ref = refs.get(path.stem, {}).get("objective")
+        row.update(case=path.stem, gamma=gamma, reference=ref, gap=gap(row["objective"], ref))
+        rows.append(row)
+        print(f"{path.stem:<10} {gamma:>6.3g} {row['objective'] or math.nan:>11.7g} {ref or math.nan:>11.7g} "
+              f"{100 * row['gap']:>7.3f} {row['wall']:>6.1f} {row['cpu']:>6.1f} {row['starts'] or '-':>6}  "
+              f"{row.get('sure') or ''}", flush=True)
+        if row["exit"] not in (0, 1):
+            print(f"  exit {row['exit']}: {row['stderr']}")
+    if rows:
+        print("\n".join(summary(rows)))
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

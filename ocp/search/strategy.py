@@ -1,0 +1,379 @@
+"""The global search: screen many starts, hop from the best, polish the few lowest.
+
+1. **Screen.** Starts 0, 1, 2, ... (``make_start(problem, i)``, each depending on i only) are
+   solved on a cheap grid in `jobs` processes. After the first ``min_starts`` and after every
+   ``batch`` more, the screen asks how sure it is (:func:`how_sure`, Boender and Rinnooy Kan's
+   posterior on the lower tail, :mod:`.stopping`) and stops once the estimated chance that a
+   lower basin was missed is at most ``stop_at``, or at ``max_starts`` or ``max_work`` (solver
+   iterations times intervals, a cost that does not depend on the machine). The decision only
+   looks at the starts before the decision point, in their order, so the starts screened and
+   the answer are the same for any `jobs` and any machine load; the processes are kept busy
+   by solving the next starts while a decision waits, and those are discarded if it stops.
+   A wall-clock cap (``max_seconds``) exists as an option: the record says when it cut.
+2. **Hop** (:func:`.runs.hop`) from the ``hop_heads`` lowest distinct screened optima.
+3. **Polish** the ``polish`` lowest distinct optima of the screen and the hops by mesh
+   refinement with the problem's own options (:func:`.refine.refine`), in two stages.
+4. The answer is the lowest polished run's own solution (never solved again, so never worse
+   than the search's best run), with its grid's dense functions reattached here.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass
+from typing import Callable, Optional
+
+import numpy as np
+
+from ..mesh import Mesh
+from ..solution import Solution
+from ..transcriptions.registry import make_transcription, split_options
+from . import runs
+from .cluster import SAME_OPTIMUM, cluster, objectives
+from .grid import ScreenGrid
+from .multistart import _Pool
+from .stopping import missed_chance, tail_counts
+
+__all__ = ["Search", "search", "how_sure"]
+
+#: Times the screen may start again on a finer grid (see `grid` of :func:`search`).
+MAX_REGRIDS = 2
+
+
+def _check(condition: bool, message: str) -> None:
+    if not condition:
+        raise ValueError(message)
+
+
+@dataclass(frozen=True)
+class Search:
+    """How :func:`search` runs (validated when made; every default chosen on the benchmark
+    family of ``benchmarks/family_bench.py``, not on one problem).
+
+    Attributes
+    ----------
+    min_starts, max_starts : int
+        Starts always screened, and the most ever screened.
+    batch : int
+        Starts between two decisions to stop.
+    pilot : int
+        Starts after which the horizon they found may ask for a finer grid (see `grid` of
+        :func:`search`).
+    stop_at : float
+        Stop screening when the estimated chance that a lower basin was missed is at most this.
+    tail : float
+        Relative width of the lower tail of screened optima the chance is estimated on.
+    confirm_at : float
+        The answer is called confirmed when its chance of a missed lower basin is at most this.
+    hops, hop_heads : int
+        Basin hops from each of the `hop_heads` lowest distinct screened optima (0: none).
+    polish, finish, first_passes, max_passes : int
+        The `polish` lowest distinct optima get `first_passes` refinement passes, then the
+        `finish` lowest of them the rest up to `max_passes` (`finish` None: all of them).
+    tol, switches : float
+        Refinement tolerance and switch refinement (:func:`ocp.search.refine.refine`).
+    rel : float
+        Relative difference of two objectives counted as one optimum.
+    seed : int
+        Seeds the hops' perturbations.
+    max_work : int, optional
+        The most work the screen may do, in solver iterations times intervals
+        (:func:`work_done`): a cap on its cost that, unlike a clock, gives the same answer on
+        every machine. None: none.
+    max_seconds : float, optional
+        A wall-clock cap on the screen (no decision after it); the answer then depends on the
+        machine, and the record's ``cut`` says so. None (default): no clock.
+    """
+
+    min_starts: int = 16
+    max_starts: int = 400
+    batch: int = 8
+    pilot: int = 8
+    stop_at: float = 0.05
+    tail: float = 0.02
+    confirm_at: float = 0.05
+    hops: int = 15
+    hop_heads: int = 4
+    polish: int = 4
+    finish: Optional[int] = 2
+    first_passes: int = 3
+    max_passes: int = 6
+    tol: float = 1e-6
+    switches: Optional[float] = 0.25
+    rel: float = SAME_OPTIMUM
+    seed: int = 0
+    max_work: Optional[int] = 2_000_000
+    max_seconds: Optional[float] = None
+
+    def __post_init__(self):
+        for name in ("min_starts", "max_starts", "batch", "pilot", "polish", "first_passes", "max_passes"):
+            value = getattr(self, name)
+            _check(isinstance(value, (int, np.integer)) and value >= 1,
+                   f"Search.{name} must be a positive integer, got {value!r}")
+        for name in ("hops", "hop_heads", "seed"):
+            value = getattr(self, name)
+            _check(isinstance(value, (int, np.integer)) and value >= 0,
+                   f"Search.{name} must be a non-negative integer, got {value!r}")
+        _check(self.max_starts >= self.min_starts,
+               f"Search.max_starts ({self.max_starts}) must be >= min_starts ({self.min_starts})")
+        for name in ("stop_at", "confirm_at"):
+            _check(0.0 <= getattr(self, name) <= 1.0, f"Search.{name} must be in [0, 1]")
+        _check(self.tail >= 0.0 and self.rel >= 0.0, "Search.tail and Search.rel must be >= 0")
+        _check(self.finish is None or self.finish >= 1, "Search.finish must be None or >= 1")
+        _check(self.switches is None or 0.0 < self.switches <= 1.0, "Search.switches must be in (0, 1]")
+        _check(self.max_seconds is None or self.max_seconds > 0, "Search.max_seconds must be > 0")
+        _check(self.max_work is None or self.max_work > 0, "Search.max_work must be > 0")
+
+
+def how_sure(values, config: Search, best: Optional[float] = None) -> dict:
+    """The screen's evidence: lower-tail starts ``n`` and their distinct optima ``w``
+    (:func:`.stopping.tail_counts`, relative to `best` when an optimum below the screen's is
+    known) and ``missed``, the estimated chance that a lower basin was missed."""
+    n, w = tail_counts(values, config.tail, config.rel, best)
+    return {"tail_starts": n, "tail_optima": w, "missed": missed_chance(n, w)}
+
+
+def work_done(done) -> int:
+    """The work of some runs in a machine-independent unit: solver iterations times intervals
+    (an iteration's cost grows with the grid); deterministic, unlike seconds."""
+    return int(sum(r.iterations * max(r.intervals, 1) for r in done))
+
+
+def _decision_points(config: Search):
+    """The screened counts after which the screen may stop."""
+    n = config.min_starts
+    while n < config.max_starts:
+        yield n
+        n += config.batch
+    yield config.max_starts
+
+
+def _screen(pool: _Pool, work: runs.Work, mesh, config: Search, jobs: int, t0: float,
+            report: Callable[[runs.Run], None], regrid: Callable[[list], object] = lambda done: None
+            ) -> tuple[list, dict, bool, object]:
+    """Screened runs in index order, the last decision's evidence, whether the clock cut, and
+    what `regrid(done)` returned at the first decision when it asked for the screen to start
+    again on another grid (None: it did not)."""
+    done: list = []
+    points = _decision_points(config)
+    stop_at = next(points)
+    evidence, cut, again = {}, False, None
+    if pool.executor is None:
+        submit = None
+    else:
+        pending: dict = {}
+        submit = 0
+    while True:
+        if submit is None:                      # this process: one start after another
+            done.append(runs.screen(work, len(done), mesh))
+        else:                                   # keep every worker busy, take results in order
+            while len(pending) < 2 * jobs and submit < config.max_starts and not cut:
+                pending[submit] = pool.executor.submit(runs.screen, work, submit, mesh)
+                submit += 1
+            done.append(pending.pop(len(done)).result())
+        report(done[-1])
+        if len(done) == min(config.pilot, config.max_starts):
+            again = regrid(done)
+            if again is not None:
+                break
+        if len(done) < stop_at:
+            continue
+        evidence = how_sure(objectives(done), config)
+        cut = config.max_seconds is not None and time.monotonic() - t0 >= config.max_seconds
+        spent = work_done(done)
+        evidence["work"] = spent
+        if (evidence["missed"] <= config.stop_at or len(done) >= config.max_starts or cut
+                or (config.max_work is not None and spent >= config.max_work)):
+            break
+        stop_at = next(points)
+    if submit is not None:
+        for fut in pending.values():
+            fut.cancel()
+    return done, evidence, cut, again
+
+
+def search(make_problem: Callable[[], object], make_start, *, method: str = "multiple-shooting",
+           mesh=50, config: Search = Search(), jobs: int = 1,
+           screen_options: Optional[dict] = None, grid: Optional[ScreenGrid] = None,
+           horizon: Optional[float] = None,
+           progress: Optional[Callable[[int, int, float], None]] = None, **options) -> Solution:
+    """Screen, hop, polish (see the module docstring); return the best polished solution.
+
+    Parameters
+    ----------
+    make_problem : callable
+        ``make_problem() -> OCP``; each worker process calls it once (picklable when the
+        platform cannot fork).
+    make_start : callable
+        ``make_start(problem, i) -> Guess``, the i-th start; it must depend on i only.
+    method, mesh : str, Mesh or int
+        Transcription and grid of the screen and the hops.
+    config : Search
+        The search's settings.
+    jobs : int
+        Worker processes (the answer does not depend on it).
+    screen_options : dict, optional
+        Transcription and solve options of the screen and the hops over `options` (e.g. one
+        RK4 step per interval and compiled kernels); the polish and the result use `options`.
+        Compiled kernels are built here once before the workers start.
+    grid, horizon : ScreenGrid, float, optional
+        The screen's grid from the estimated `horizon` (`mesh` and the screen's substeps are
+        then ignored); after the first ``pilot`` starts, when the horizon they found asks
+        for a finer grid (:meth:`ScreenGrid.finer`), the screen starts again on it (twice at
+        most; the record's ``regrids`` lists the grids).
+    progress : callable, optional
+        ``progress(done, total, best)`` after every screened start (`total` is ``max_starts``).
+    **options
+        Transcription and solve options of the polish and the result.
+
+    Returns
+    -------
+    Solution
+        With ``multistart``: ``starts`` screened, their ``objectives`` and ``statuses``,
+        ``optima`` (distinct optima of the screen and the hops, lowest first: ``objective``
+        and ``count``), ``reached_best`` (screened starts in the answer's optimum), ``missed``
+        (estimated chance that a lower basin was missed) with ``tail_starts`` and
+        ``tail_optima``, ``confirmed`` (``missed`` at most ``confirm_at``), ``best`` (the lowest
+        member of the answer's optimum: a start, or hop head j as ``starts + j``), ``hops``,
+        ``polished``, ``intervals``, ``seconds`` {build, screen, hop, polish, finish, total},
+        ``jobs``, ``cut`` (the clock stopped the screen), ``search`` (the settings) and
+        ``spread``.
+    """
+    t0 = time.monotonic()
+    screen_options = dict(screen_options or {})
+    regrids = []
+    if grid is not None:
+        (mesh, screen_options["substeps"]) = layout = grid.at(horizon)
+        regrids.append({"horizon": float(horizon), "intervals": layout[0], "substeps": layout[1],
+                        "why": grid.describe(layout, horizon)})
+    work = runs.Work(method, dict(options), screen_options)
+    t_build = 0.0
+    best_so_far = [math.inf]
+
+    def prepare(work, mesh):
+        """Compile once here (to the disk cache), not once per worker."""
+        tic = time.monotonic()
+        if jobs > 1:
+            for phase in (work.screen, work.options):
+                if phase.get("compile"):
+                    make_transcription(make_problem(), method, mesh, **split_options(phase)[0])
+        return time.monotonic() - tic
+
+    def finer(done):
+        """A finer grid for the horizon the first starts found (see `grid`), or None."""
+        good = [r for r in done if r.success and r.t is not None]
+        if grid is None or not good or len(regrids) > MAX_REGRIDS:
+            return None
+        found = float(min(good, key=lambda r: r.objective).t[-1])
+        layout = grid.finer((regrids[-1]["intervals"], regrids[-1]["substeps"]), found)
+        if layout is not None:
+            regrids.append({"horizon": found, "intervals": layout[0], "substeps": layout[1],
+                            "why": grid.describe(layout, found)})
+        return layout
+
+    def report(run: runs.Run):
+        if run.success:
+            best_so_far[0] = min(best_so_far[0], run.objective)
+        if progress is not None:
+            progress(run.index + 1, config.max_starts, best_so_far[0] if math.isfinite(best_so_far[0]) else None)
+
+    t_build += prepare(work, mesh)
+    pool = _Pool(jobs, runs.setup, (make_problem, make_start))
+    try:
+        while True:
+            screened, evidence, cut, layout = _screen(pool, work, mesh, config, jobs, t0, report, finer)
+            if layout is None:
+                break
+            mesh = layout[0]
+            work = runs.Work(method, work.options, {**work.screen_options, "substeps": layout[1]})
+            best_so_far[0] = math.inf
+            t_build += prepare(work, mesh)
+        t_screen = time.monotonic()
+        groups = cluster(objectives(screened), config.rel)
+        hop_from = [g[0] for g in groups[:config.hop_heads]] if config.hops > 0 else []
+        hopped = pool.map_within(runs.hop, [(work, i, screened[i], mesh, config.hops, config.seed)
+                                            for i in hop_from], None, len(hop_from), jobs)
+        t_hop = time.monotonic()
+        candidates = screened + hopped        # hop j is candidate len(screened) + j
+        values = objectives(candidates)
+        groups = cluster(values, config.rel)
+        heads = [g[0] for g in groups[:config.polish]] or [0]
+        polished = _polish(pool, work, candidates, heads, mesh, config, jobs)
+    finally:
+        pool.close()
+    t_polish = time.monotonic()
+    pv = objectives(polished)
+    k = int(np.nanargmin(pv)) if np.isfinite(pv).any() else 0
+    winner = polished[k]
+    sol = _answer(make_problem(), work, winner, mesh)
+    t_finish = time.monotonic()
+    best_group = next((g for g in groups if heads[k] in g), [heads[k]])
+    n_screen = len(screened)
+    sure = how_sure(values[:n_screen], config, best=float(values[heads[k]]) if winner.success else None)
+    good = values[:n_screen][np.isfinite(values[:n_screen])]
+    low, high = (float(good.min()), float(good.max())) if good.size else (np.nan, np.nan)
+    sol.history = winner.history or []
+    sol.multistart = {
+        "starts": n_screen,
+        "objectives": [float(r.objective) for r in screened],
+        "statuses": [r.status for r in screened],
+        "methods": [method] * n_screen,
+        "optima": [{"objective": float(values[g[0]]), "count": len(g)} for g in groups],
+        "reached_best": sum(1 for i in best_group if i < n_screen),
+        **sure,
+        "confirmed": bool(winner.success and sure["missed"] <= config.confirm_at),
+        "stopped_at": evidence,
+        "best": int(heads[k]),
+        "hops": [{"from": int(i), "screened": float(values[i]), "objective": float(r.objective),
+                  "tries": int(config.hops), "accepted": r.hops_accepted} for i, r in zip(hop_from, hopped)],
+        "polished": [{"start": int(i), "objective": float(r.objective), "status": r.status,
+                      "intervals": r.intervals} for i, r in zip(heads, polished)],
+        "intervals": Mesh.coerce(mesh).intervals,
+        "substeps": int(work.screen.get("substeps", 1)),
+        "regrids": regrids,
+        "jobs": int(jobs),
+        "cut": bool(cut),
+        "search": asdict(config),
+        "seconds": {"build": t_build, "screen": t_screen - t0 - t_build, "hop": t_hop - t_screen,
+                    "polish": t_polish - t_hop, "finish": t_finish - t_polish, "total": t_finish - t0},
+        "spread": {"min": low, "max": high,
+                   "relative": (high - low) / max(1.0, abs(low)) if good.size else np.nan},
+    }
+    return sol
+
+
+def _polish(pool, work, candidates, heads, mesh, config: Search, jobs: int) -> list:
+    """Refine the candidates `heads`: `first_passes` passes each, then the `finish` lowest to
+    `max_passes` (the later passes, on the finest meshes, cost the most and rarely reorder)."""
+    staged = config.finish is not None and config.max_passes > config.first_passes and len(heads) > config.finish
+    first = dict(tol=config.tol, max_passes=config.first_passes if staged else config.max_passes,
+                 switches=config.switches)
+    polished = pool.map_within(runs.polish, [(work, i, candidates[i], candidates[i].mesh or mesh, first)
+                                             for i in heads], None, len(heads), jobs)
+    if not staged:
+        return polished
+    pv = objectives(polished)
+    best = [j for j in np.argsort(pv, kind="stable") if np.isfinite(pv[j])][:config.finish]
+    # the first pass of the rest re-solves the candidate's own mesh (warm, a few iterations)
+    # before splitting it: the passes of stage 1's mesh are not repeated
+    rest = dict(first, max_passes=config.max_passes - config.first_passes + 1)
+    more = pool.map_within(runs.polish, [(work, heads[j], polished[j], polished[j].mesh, rest)
+                                         for j in best], None, len(best), jobs)
+    for j, run in zip(best, more):
+        if run.success:          # a failed continuation keeps the candidate's stage 1
+            run.history = (polished[j].history or []) + (run.history or [])[1:]
+            run.seconds += polished[j].seconds
+            polished[j] = run
+    return polished
+
+
+def _answer(problem, work: runs.Work, winner: runs.Run, mesh) -> Solution:
+    """The winner's own solution on its grid, in this process; a failed search's first start
+    solved here (so that a failure is still a complete Solution)."""
+    build, run = split_options(work.options)
+    if winner.solution is not None:
+        tr = make_transcription(problem, work.method, winner.mesh or mesh, **build)
+        return tr.revive(winner.solution)
+    tr = make_transcription(problem, work.method, winner.mesh or mesh, **build)
+    return tr.solve(winner.guess() if winner.t is not None else None, **run)

@@ -43,6 +43,15 @@ def gap(objective, reference) -> float:
     return (objective - reference) / abs(reference)
 
 
+def _sure(row: dict) -> str:
+    """How sure the search said it was, and its phases' seconds."""
+    if row.get("missed") is None:
+        return ""
+    sec = row.get("seconds") or {}
+    phases = " ".join(f"{k} {sec[k]:.1f}" for k in ("screen", "hop", "polish") if k in sec)
+    return f"missed {100 * row['missed']:.0f} %{' (confirmed)' if row.get('confirmed') else ''}  [{phases}]"
+
+
 def summary(rows: list[dict]) -> list[str]:
     """The lines the search is judged by."""
     gaps = [r["gap"] for r in rows]
@@ -89,7 +98,7 @@ def main(argv=None) -> int:
         rows.append(row)
         print(f"{path.stem:<10} {gamma:>6.3g} {row['objective'] or math.nan:>11.7g} {ref or math.nan:>11.7g} "
               f"{100 * row['gap']:>7.3f} {row['wall']:>6.1f} {row['cpu']:>6.1f} {row['starts'] or '-':>6}  "
-              f"{row.get('sure') or ''}", flush=True)
+              f"{_sure(row)}", flush=True)
         if row["exit"] not in (0, 1):
             print(f"  exit {row['exit']}: {row['stderr']}")
     if rows:

@@ -3,7 +3,8 @@
 Each case is screened from 1000 starts (the gait plans, the spins, then seeded starts) on the
 default's screen grid (problems.solve.screen_grid: the horizon found by the first starts sets
 it; ``--factor`` makes it finer), with no stopping rule, no work cap and no clock; from the 8
-lowest distinct screened optima 30 basin hops each; the 6 lowest distinct optima of
+lowest distinct screened optima 30 basin hops each (a case whose starts are expensive stops at
+a work cap, MAX_WORK, of 15x the default search's: "1000 starts or equivalent"); the 6 lowest distinct optima of
 the screen and the hops are refined (switch refinement, 6 passes). A stored reference that is
 lower stays: the file holds the best optimum known of each case, with the command, the engine
 commit and the date of the run that found it. Any run of any search may lower a reference
@@ -32,6 +33,9 @@ from family import files  # noqa: E402
 
 OUT = HERE / "family_reference.json"
 HOPS = 30
+# the screen's work cap (solver iterations x intervals): 15x the default search's, so that a
+# case whose starts cost 50x the cheapest still ends; 1000 cheap starts stay below it
+MAX_WORK = 30_000_000
 
 
 def commit() -> str:
@@ -45,7 +49,7 @@ def commit() -> str:
         return "unknown"
 
 
-def reference(spec, starts: int, factor: int, jobs: int) -> dict | None:
+def reference(spec, starts: int, factor: float, jobs: int, max_work: int | None = MAX_WORK) -> dict | None:
     from fluid_ocp.ocp.search.strategy import Search, search
     from fluid_ocp.problems.build import build, start_sequence
     from fluid_ocp.problems.solve import screen_grid
@@ -54,7 +58,7 @@ def reference(spec, starts: int, factor: int, jobs: int) -> dict | None:
     if not built.plans:
         return None
     sv = spec.solver
-    config = Search(min_starts=starts, max_starts=starts, stop_at=0.0, max_work=None, polish=6,
+    config = Search(min_starts=starts, max_starts=starts, stop_at=0.0, max_work=max_work, polish=6,
                     hops=HOPS, hop_heads=8, seed=sv["seed"], switches=0.25, max_passes=6)
     t0 = time.perf_counter()
     sol = search(lambda: built.problem, start_sequence(built), method=sv["method"], config=config,
@@ -99,6 +103,7 @@ def main(argv=None) -> int:
     ap.add_argument("--factor", type=float, default=1.0,
                     help="resolution of the screen's grid over the default's (problems.solve.screen_grid)")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--max-work", type=int, default=MAX_WORK, help="the screen's work cap (0: none)")
     ap.add_argument("--only", action="append", default=[])
     ap.add_argument("--out", type=Path, default=OUT)
     args = ap.parse_args(argv)
@@ -107,7 +112,7 @@ def main(argv=None) -> int:
         if args.only and path.stem not in args.only:
             continue
         print(f"{path.stem}:", flush=True)
-        row = reference(load_problem(str(path)), args.starts, args.factor, args.jobs)
+        row = reference(load_problem(str(path)), args.starts, args.factor, args.jobs, args.max_work or None)
         if row is None:
             print(f"{path.stem}: no gait plans, skipped", flush=True)
             continue

@@ -44,7 +44,10 @@ def run_case(problem: str, overrides: dict, extra: list[str]) -> dict:
     ms = record.get("multistart") or {}
     return {"objective": record.get("objective", float("nan")), "status": record.get("status", "none"),
             "wall": wall, "cpu": cpu, "starts": ms.get("starts"), "reached_best": ms.get("reached_best"),
-            "confirmed": ms.get("confirmed"), "exit": proc.returncode, "stderr": proc.stderr.strip()[-200:]}
+            "confirmed": ms.get("confirmed"), "missed": ms.get("missed"),
+            "seconds": ms.get("seconds"), "hops": ms.get("hops"), "polished": ms.get("polished"),
+            "screened": ms.get("objectives"), "regrids": ms.get("regrids"),
+            "exit": proc.returncode, "stderr": proc.stderr.strip()[-200:]}
 
 
 def main(argv=None) -> int:

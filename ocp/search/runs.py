@@ -71,6 +71,8 @@ class Run:
     message: str = ""
     history: Optional[list] = None
     hops_accepted: int = 0
+    hops_tried: int = 0
+    hop_work: int = 0
     solution: Optional[Solution] = None
 
     def guess(self) -> Guess:
@@ -137,33 +139,39 @@ def screen(work: Work, index: int, mesh) -> Run:
         return _failed(index, start, exc)
 
 
-def hop(work: Work, index: int, screened: Run, mesh, hops: int, seed: int) -> Run:
-    """Basin hopping from a screened optimum on the screen's grid.
+def hop(work: Work, index: int, screened: Run, mesh, hops: int, seed: int,
+        patience: Optional[int] = None, max_work: Optional[int] = None) -> Run:
+    """Basin hopping (a monotonic chain) from a screened optimum on the screen's grid.
 
-    `hops` times: perturb the incumbent (:func:`ocp.guess.perturb`, relative size cycling
+    Up to `hops` times: perturb the incumbent (:func:`ocp.guess.perturb`, relative size cycling
     through :data:`HOP_SCALES`, 4-24 random knots), solve, and keep the result when it is
     lower. The local optima of a transfer come in families (the same strokes, shifted or
     stretched), so a lower one is often a perturbation away where no fresh start reaches it.
-    Deterministic: the perturbations depend on (`seed`, `index`) only. Returns the incumbent,
-    with ``hops_accepted`` set.
+    The chain ends early after `patience` hops in a row that found nothing lower, or once its
+    work (iterations x intervals) reaches `max_work`. Deterministic: the perturbations depend
+    on (`seed`, `index`) only. Returns the incumbent, with ``hops_accepted`` and ``hops_tried``.
     """
     start = time.perf_counter()
     rng = np.random.default_rng([seed, index])
     _, run = split_options(work.screen)
     tr = _transcription(work, mesh)
-    incumbent, accepted = screened, 0
+    incumbent, accepted, tried, spent, idle = screened, 0, 0, 0, 0
     for k in range(hops):
+        if (patience is not None and idle >= patience) or (max_work is not None and spent >= max_work):
+            break
+        tried, idle = tried + 1, idle + 1
         try:
             guess = perturb(incumbent.guess(), rng, HOP_SCALES[k % len(HOP_SCALES)],
                             _PROCESS["problem"].tf_bounds, knots=int(rng.integers(4, 25)))
             sol = tr.solve(guess, **{**run, "verify": False})
         except Exception:                 # a perturbation that cannot be solved is a failed hop
             continue
+        spent += int(sol.stats.get("iterations", 0)) * tr.intervals
         if sol.success and np.isfinite(sol.objective) and sol.objective < incumbent.objective - 1e-9 * max(
                 1.0, abs(incumbent.objective)):
-            incumbent, accepted = as_run(index, sol, 0.0), accepted + 1
+            incumbent, accepted, idle = as_run(index, sol, 0.0), accepted + 1, 0
     incumbent.seconds = time.perf_counter() - start
-    incumbent.hops_accepted = accepted
+    incumbent.hops_accepted, incumbent.hops_tried, incumbent.hop_work = accepted, tried, spent
     return incumbent
 
 

@@ -68,6 +68,9 @@ class Search:
         The answer is called confirmed when its chance of a missed lower basin is at most this.
     hops, hop_heads : int
         Basin hops from each of the `hop_heads` lowest distinct screened optima (0: none).
+    patience, max_hop_work : int, optional
+        A hop chain ends after `patience` hops in a row found nothing lower; all chains together
+        do at most `max_hop_work` work (an equal share each). None: no such end.
     polish, finish, first_passes, max_passes : int
         The `polish` lowest distinct optima get `first_passes` refinement passes, then the
         `finish` lowest of them the rest up to `max_passes` (`finish` None: all of them).
@@ -95,6 +98,8 @@ class Search:
     confirm_at: float = 0.05
     hops: int = 15
     hop_heads: int = 4
+    patience: Optional[int] = None
+    max_hop_work: Optional[int] = None
     polish: int = 4
     finish: Optional[int] = 2
     first_passes: int = 3
@@ -124,6 +129,8 @@ class Search:
         _check(self.switches is None or 0.0 < self.switches <= 1.0, "Search.switches must be in (0, 1]")
         _check(self.max_seconds is None or self.max_seconds > 0, "Search.max_seconds must be > 0")
         _check(self.max_work is None or self.max_work > 0, "Search.max_work must be > 0")
+        _check(self.max_hop_work is None or self.max_hop_work > 0, "Search.max_hop_work must be > 0")
+        _check(self.patience is None or self.patience >= 1, "Search.patience must be >= 1")
 
 
 def how_sure(values, config: Search, best: Optional[float] = None) -> dict:
@@ -292,7 +299,9 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
         t_screen = time.monotonic()
         groups = cluster(objectives(screened), config.rel)
         hop_from = [g[0] for g in groups[:config.hop_heads]] if config.hops > 0 else []
-        hopped = pool.map_within(runs.hop, [(work, i, screened[i], mesh, config.hops, config.seed)
+        chain_work = None if config.max_hop_work is None else config.max_hop_work // max(len(hop_from), 1)
+        hopped = pool.map_within(runs.hop, [(work, i, screened[i], mesh, config.hops, config.seed,
+                                             config.patience, chain_work)
                                             for i in hop_from], None, len(hop_from), jobs)
         t_hop = time.monotonic()
         candidates = screened + hopped        # hop j is candidate len(screened) + j
@@ -326,7 +335,8 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
         "stopped_at": evidence,
         "best": int(heads[k]),
         "hops": [{"from": int(i), "screened": float(values[i]), "objective": float(r.objective),
-                  "tries": int(config.hops), "accepted": r.hops_accepted} for i, r in zip(hop_from, hopped)],
+                  "tries": r.hops_tried, "accepted": r.hops_accepted, "work": r.hop_work}
+                 for i, r in zip(hop_from, hopped)],
         "polished": [{"start": int(i), "objective": float(r.objective), "status": r.status,
                       "intervals": r.intervals} for i, r in zip(heads, polished)],
         "intervals": Mesh.coerce(mesh).intervals,

@@ -15,17 +15,20 @@ STATE = ("P1", "P2", "P3", "x", "y", "alpha")
 INPUTS = ("xi", "eta", "xi_dot", "eta_dot", "Omega")
 
 
-def inertia_solve(p: Parameters, xi, eta, r1, r2, r3, lam_b=None):
+def inertia_solve(p: Parameters, xi, eta, r1, r2, r3):
     """Solve A(xi, eta) w = r for w = (v1, v2, omega) by block elimination (A: Section 2).
 
-    A = [[a1, 0, f], [0, a2, g], [f, g, b]], f = -m eta, g = m xi; A is positive definite, so
-    the Schur complement b - f^2/a1 - g^2/a2 is > 0.
+    A = [[a1, 0, f], [0, a2, g], [f, g, b]], f = -m eta, g = m xi, b = b_bar + m (xi^2 + eta^2).
+    The Schur complement b - f^2/a1 - g^2/a2 = b_bar + m ((1 - m/a1) eta^2 + (1 - m/a2) xi^2)
+    is a sum of positive terms (a1, a2 > m). `p` needs m, a1, a2, b_bar: numbers, or the
+    symbols of the reduced model's p, where 1/a1, m/a1, ... are formed once per evaluation.
     """
-    f, g = -p.m * eta, p.m * xi
-    b = p.b_bar + p.m * (xi**2 + eta**2)
-    i1, i2 = 1.0 / p.a1, 1.0 / p.a2          # constants: multiply, do not divide (hot path)
-    omega = (r3 - f * r1 * i1 - g * r2 * i2) / (b - f**2 * i1 - g**2 * i2)
-    return (r1 - f * omega) * i1, (r2 - g * omega) * i2, omega
+    i1, i2 = 1.0 / p.a1, 1.0 / p.a2          # multiply, do not divide (hot path)
+    e1, e2 = p.m * i1, p.m * i2              # m/a1, m/a2
+    q1, q2 = e1 * eta, e2 * xi               # -f/a1, g/a2
+    schur = p.b_bar + p.m * ((1.0 - e1) * eta**2 + (1.0 - e2) * xi**2)
+    omega = (r3 + q1 * r1 - q2 * r2) / schur
+    return i1 * r1 + q1 * omega, i2 * r2 - q2 * omega, omega
 
 
 def gyro(p: Parameters, xi, eta, xi_dot, eta_dot, Omega):

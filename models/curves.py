@@ -3,6 +3,10 @@
 Each curve gives xi, eta and their derivatives in s as CasADi expressions (they also
 evaluate on floats), its state limit on s, and a dict form for the results files.
 A curve that leaves the body's shell is rejected when it is built.
+
+A curve's numbers (:attr:`Curve.coefficients`, e.g. a circle's radius) may be given as
+symbols: the reduced model reads them from its parameter vector, so that one compiled
+kernel serves every curve of a kind (:mod:`models.reduced`).
 """
 from __future__ import annotations
 
@@ -44,19 +48,33 @@ def _finite(owner: str, key: str, value) -> float:
 
 
 class Curve:
-    """Base: subclasses define :meth:`xi_eta` on a scalar s (CasADi SX/MX or float)."""
+    """Base: subclasses name their :attr:`coefficients`, give their :meth:`values` and define
+    :meth:`shape`, (xi, eta) on a scalar s (CasADi SX/MX or float) from those coefficients."""
 
     kind = "curve"
     s_min = -math.inf
     s_max = math.inf
     moving = True          # False: the mass is fixed in the body (no s, no control s')
+    #: Names of the numbers xi(s), eta(s) are made of, in the order of :meth:`values`.
+    coefficients: tuple[str, ...] = ()
 
-    def xi_eta(self, s):
-        raise NotImplementedError(f"{type(self).__name__}.xi_eta")
+    def values(self) -> tuple[float, ...]:
+        """The curve's numbers in the order of :attr:`coefficients`."""
+        raise NotImplementedError(f"{type(self).__name__}.values")
 
-    def derivatives(self, s):
-        """(xi, eta, dxi/ds, deta/ds) as CasADi expressions of a symbolic s."""
-        xi, eta = self.xi_eta(s)
+    @staticmethod
+    def shape(s, *c):
+        """(xi, eta) at s for the coefficients `c` (numbers or symbols)."""
+        raise NotImplementedError("Curve.shape")
+
+    def xi_eta(self, s, c=None):
+        """(xi, eta) at s, from the curve's own numbers or the coefficients `c`."""
+        return self.shape(s, *(self.values() if c is None else c))
+
+    def derivatives(self, s, c=None):
+        """(xi, eta, dxi/ds, deta/ds) as CasADi expressions of a symbolic s (coefficients `c`:
+        symbols to read the curve's numbers from, or None for its own)."""
+        xi, eta = self.xi_eta(s, c)
         return xi, eta, ca.jacobian(xi, s), ca.jacobian(eta, s)
 
     def function(self) -> ca.Function:
@@ -85,6 +103,7 @@ class Circle(Curve):
     radius: float
     shell: Shell | None = None
     kind = "circle"
+    coefficients = ("radius",)
 
     def __post_init__(self):
         r0 = _finite("curve circle", "radius", self.radius)
@@ -97,8 +116,12 @@ class Circle(Curve):
                 f"curve circle radius: {r0:.4g} leaves the shell (semi-axes "
                 f"{self.shell.a:.4g}, {self.shell.b:.4g})")
 
-    def xi_eta(self, s):
-        return self.radius * ca.cos(s), self.radius * ca.sin(s)
+    def values(self) -> tuple[float, ...]:
+        return (self.radius,)
+
+    @staticmethod
+    def shape(s, r0):
+        return r0 * ca.cos(s), r0 * ca.sin(s)
 
     def to_dict(self) -> dict:
         return {"type": "circle", "radius": self.radius}
@@ -116,6 +139,7 @@ class Slider(Curve):
     s_max: float = 0.5
     shell: Shell | None = None
     kind = "slider"
+    coefficients = ("xi0", "eta0", "cos_beta", "sin_beta")
 
     def __post_init__(self):
         _finite("curve slider", "angle", self.angle)
@@ -134,9 +158,12 @@ class Slider(Curve):
     def s_min(self) -> float:  # noqa: D401 - symmetric state limit
         return -self.s_max
 
-    def xi_eta(self, s):
-        xi0, eta0 = self.offset
-        return xi0 + s * math.cos(self.angle), eta0 + s * math.sin(self.angle)
+    def values(self) -> tuple[float, ...]:
+        return (*self.offset, math.cos(self.angle), math.sin(self.angle))
+
+    @staticmethod
+    def shape(s, xi0, eta0, cos_beta, sin_beta):
+        return xi0 + s * cos_beta, eta0 + s * sin_beta
 
     def to_dict(self) -> dict:
         return {"type": "slider", "angle": self.angle, "offset": list(self.offset),
@@ -151,6 +178,7 @@ class Reciprocating(Curve):
     k2: float
     shell: Shell | None = None
     kind = "reciprocating"
+    coefficients = ("k1", "k2")
 
     def __post_init__(self):
         k1 = _finite("curve reciprocating", "k1", self.k1)
@@ -159,8 +187,12 @@ class Reciprocating(Curve):
             raise CurveError("curve reciprocating k1: k1 and k2 must not both vanish")
         self._check_inside(self.shell, [(k1, k2), (-k1, -k2)])
 
-    def xi_eta(self, s):
-        return self.k1 * ca.sin(s), self.k2 * ca.sin(s)
+    def values(self) -> tuple[float, ...]:
+        return (self.k1, self.k2)
+
+    @staticmethod
+    def shape(s, k1, k2):
+        return k1 * ca.sin(s), k2 * ca.sin(s)
 
     def to_dict(self) -> dict:
         return {"type": "reciprocating", "k1": self.k1, "k2": self.k2}
@@ -179,6 +211,7 @@ class Fixed(Curve):
     eta: float = 0.0
     shell: Shell | None = None
     kind = "fixed"
+    coefficients = ("xi", "eta")
     moving = False
     s_min = 0.0
     s_max = 0.0
@@ -190,8 +223,12 @@ class Fixed(Curve):
         object.__setattr__(self, "eta", eta)
         self._check_inside(self.shell, [(xi, eta)])
 
-    def xi_eta(self, s):
-        return self.xi + 0 * s, self.eta + 0 * s
+    def values(self) -> tuple[float, ...]:
+        return (self.xi, self.eta)
+
+    @staticmethod
+    def shape(s, xi, eta):
+        return xi + 0 * s, eta + 0 * s
 
     def to_dict(self) -> dict:
         return {"type": "fixed", "xi": self.xi, "eta": self.eta}

@@ -88,7 +88,8 @@ def net_motion(f, p, gait: Gait, z0, rtol: float = 1e-11, atol: float = 1e-12) -
     f : callable
         ``f(z, u, p) -> zdot`` (e.g. :func:`ocp.numeric.numeric` of ``ReducedModel.f``).
     p : sequence
-        The model parameters (p_x, p_y, K, Gamma).
+        The model parameters (``ReducedModel.parameters``: p_x, p_y, K, Gamma, the body's and
+        the curve's numbers).
     """
     times, U = gait.segments()
     _, _, nodes = integrate_piecewise(lambda z, u: f(z, u, p), z0, times, U, samples=1,

@@ -7,13 +7,19 @@ With the mass fixed in the body (curve ``Fixed``, Theorem 1) the system is eq. r
     q' = V0(q) + V2(q) Omega,   q = (x, y, alpha),  u = (Omega,)
 
 (the paper calls the rotor field V1 there; here it keeps the name V2 of the moving-mass model,
-and ``V1`` is None). The level set (p_x, p_y, K) and the circulation Gamma are symbolic parameters,
-p = (p_x, p_y, K, Gamma), so one Function serves a whole Gamma sweep. The third integral is
-used in its regular form (docs/model-notes.md), so Gamma = 0 is exact, with no 1/lambda anywhere.
+and ``V1`` is None). Every number is a symbolic parameter: the level set (p_x, p_y, K), the
+circulation Gamma, the body's coefficients (:data:`BODY`) and the curve's
+(``Curve.coefficients``), p = (p_x, p_y, K, Gamma, m, I_r, a1, a2, b_bar, rho, mu, nu, curve...).
+So one Function, and one compiled kernel, serves a whole Gamma sweep and every body on a kind
+of curve (:attr:`ReducedModel.structure`; a zero coefficient, e.g. the offset of a slider
+through the centre, is structure and folds away). The third
+integral is used in its regular form (docs/model-notes.md), so Gamma = 0 is exact, with no
+1/lambda anywhere.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import casadi as ca
 import numpy as np
@@ -28,6 +34,10 @@ ROTOR_STATE = ("x", "y", "alpha")        # the mass fixed in the body (Theorem 1
 ROTOR_CONTROLS = ("Omega",)
 PARAMS = ("px", "py", "K", "Gamma")
 LEVEL_SET = PARAMS[:3]                     # the first integrals (eq. exp_int)
+#: The body's numbers in p after PARAMS, as eq. kinem_1 reads them (Section 2): the mass m, the
+#: rotor's I_r, the inertia coefficients a1, a2, b_bar (eq. polar_eq) and rho, mu, nu of
+#: lambda = rho Gamma, zeta = rho Gamma mu, chi = rho Gamma nu
+BODY = ("m", "I_r", "a1", "a2", "b_bar", "rho", "mu", "nu")
 VELOCITY = ("v1", "v2", "omega")           # body-frame velocities w (eq. veloc)
 MASS = ("xi", "eta")                       # the mass position in the body frame
 
@@ -50,10 +60,18 @@ class ReducedModel:
 
     Attributes
     ----------
-    f : ``kinem_1(z[nz], u[nu], p[4]) -> zdot[nz]``
-    fields : ``fields(z[nz], p[4]) -> (V0, V1, V2)`` (without V1 for a fixed mass)
+    f : ``<structure>(z[nz], u[nu], p[np]) -> zdot[nz]`` (eq. kinem_1; eq. rot_cont for a fixed mass)
+    fields : ``fields(z[nz], p[np]) -> (V0, V1, V2)`` (without V1 for a fixed mass)
     state_names, control_names : :data:`STATE`, :data:`CONTROLS` for a moving mass,
         :data:`ROTOR_STATE`, :data:`ROTOR_CONTROLS` for a fixed one (nz = 4, nu = 2 or 3, 1).
+    param_names : :data:`PARAMS`, :data:`BODY` and the curve's coefficients: the entries of p
+        (np of them), whose values :meth:`parameters` gives.
+
+    Notes
+    -----
+    The functions depend on `params` and on the curve's numbers only through p, except for the
+    curve's zero coefficients, which are structure (they fold away): two models on curves of one
+    kind with the same zero coefficients are the same functions, whatever the bodies.
     """
 
     params: Parameters
@@ -65,17 +83,25 @@ class ReducedModel:
     V2: ca.SX = field(init=False, repr=False)
 
     def __post_init__(self):
-        prm = self.params
         moving = self.curve.moving
         state_names, control_names = layout_names(self.curve)
         object.__setattr__(self, "state_names", state_names)
         object.__setattr__(self, "control_names", control_names)
-        z, p = ca.SX.sym("z", len(state_names)), ca.SX.sym("p", 4)
+        param_names = (*PARAMS, *BODY, *self.curve.coefficients)
+        object.__setattr__(self, "param_names", param_names)
+        z, p = ca.SX.sym("z", len(state_names)), ca.SX.sym("p", len(param_names))
         x, y, alpha = z[0], z[1], z[2]
         s = z[3] if moving else 0.0
         px, py, K, Gamma = p[0], p[1], p[2], p[3]
-        lam, zeta, chi = prm.rho * Gamma, prm.rho * Gamma * prm.mu, prm.rho * Gamma * prm.nu
-        xi, eta, dxi, deta = self.curve.derivatives(ca.SX.sym("s") if not moving else s)
+        # the body's coefficients as symbols, read where inertia_solve and gyro read Parameters
+        prm = SimpleNamespace(**{k: p[len(PARAMS) + i] for i, k in enumerate(BODY)})
+        lam = prm.rho * Gamma
+        zeta, chi = lam * prm.mu, lam * prm.nu
+        # a curve's zero coefficients (a slider through the centre, a mass fixed at the origin)
+        # are part of its kind, not numbers: they fold away, as they did when every number was
+        curve_c = [0.0 if v == 0.0 else p[len(PARAMS) + len(BODY) + i]
+                   for i, v in enumerate(self.curve.values())]
+        xi, eta, dxi, deta = self.curve.derivatives(ca.SX.sym("s") if not moving else s, curve_c)
         c, sn = ca.cos(alpha), ca.sin(alpha)
 
         def lift(r1, r2, r3, ds):
@@ -102,7 +128,7 @@ class ReducedModel:
         # kinem_1 = V0 + V1 s' + V2 Omega, formed as ONE solve A^-1 (P - u) (A^-1 is linear): the
         # same field with a third of the divisions, which every NLP evaluation and derivative pays
         zdot = ca.vertcat(*lift_velocity(w, c, sn), *([u_sdot] if moving else []))
-        object.__setattr__(self, "_f", ca.Function("kinem_1", [z, u, p], [zdot], ["z", "u", "p"], ["zdot"]))
+        object.__setattr__(self, "_f", ca.Function(self.structure, [z, u, p], [zdot], ["z", "u", "p"], ["zdot"]))
 
     @property
     def nz(self) -> int:
@@ -118,7 +144,7 @@ class ReducedModel:
 
     @property
     def f(self) -> ca.Function:
-        """``kinem_1(z, u, p) -> zdot`` (eq. rot_cont for a fixed mass)."""
+        """``<structure>(z, u, p) -> zdot``: eq. kinem_1 (eq. rot_cont for a fixed mass)."""
         return self._f
 
     @property
@@ -131,11 +157,20 @@ class ReducedModel:
         named = {k: v for k, v in (("V0", self.V0), ("V1", self.V1), ("V2", self.V2)) if v is not None}
         return ca.Function("fields", [self.z, self.p], list(named.values()), ["z", "p"], list(named))
 
+    @property
+    def structure(self) -> str:
+        """The model on its kind of curve, ``kinem_1_circle``, ... (``rot_cont_fixed`` for a
+        fixed mass): the name of :attr:`f`. Two models of one structure are the same functions
+        when the curves also have the same zero coefficients (a slider through the centre)."""
+        return f"{'kinem_1' if self.curve.moving else 'rot_cont'}_{self.curve.kind}"
+
     def parameters(self, level_set=None, Gamma: float | None = None) -> list[float]:
-        """The p vector: the rest level set and the parameter set's Gamma by default."""
+        """The p vector (:attr:`param_names`): the level set (default the rest level set), Gamma
+        (default the parameter set's), the body's coefficients and the curve's numbers."""
         Gamma = self.params.Gamma if Gamma is None else Gamma
         level_set = self.params.replace(Gamma=Gamma).rest_level_set if level_set is None else level_set
-        return [*map(float, level_set), float(Gamma)]
+        body = [getattr(self.params, k) for k in BODY]
+        return [*map(float, level_set), float(Gamma), *map(float, body), *map(float, self.curve.values())]
 
     def curve_layout(self, Z, U):
         """States and controls in the layout of :data:`STATE`, :data:`CONTROLS` (rows of

@@ -67,7 +67,7 @@ def integrate_piecewise(f, y0, t_grid, U, samples: int = 2, rtol: float = 1e-11,
 
 def simulate_reduced(model: ReducedModel, z0, t_eval, controls, p=None, rtol: float = 1e-11,
                      atol: float = 1e-12):
-    """Integrate eq. kinem_1 with controls(t) -> (s', Omega); p = (p_x, p_y, K, Gamma)."""
+    """Integrate eq. kinem_1 with controls(t) -> (s', Omega); p: ``model.parameters()`` by default."""
     f = model.f
     p = model.parameters() if p is None else p
     return integrate(lambda t, z: f(z, controls(t), p), z0, t_eval, rtol, atol)

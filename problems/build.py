@@ -1,6 +1,7 @@
 """Join a validated problem to the reduced model and the OCP engine.
 
-Every kind shares the same pieces: the model (eq. kinem_1 with p = (p_x, p_y, K, Gamma)),
+Every kind shares the same pieces: the model (eq. kinem_1 with p = (p_x, p_y, K, Gamma, the
+body's and the curve's numbers), so that bodies on one kind of curve share compiled kernels),
 control bounds |s'| <= sdot_max, |Omega| <= Omega_max, the mass limits of the curve, and the
 effort integrand s'^2 + w Omega^2. A kind only chooses its boundary conditions, path
 constraint and objective.
@@ -74,7 +75,7 @@ def build(spec: ProblemSpec) -> Built:
     model = ReducedModel(spec.params, spec.curve)
     moving = spec.curve.moving
     bounds, start, solver = spec.bounds, spec.start, spec.solver
-    p = [*spec.level_set(), spec.params.Gamma]
+    p = model.parameters(spec.level_set(), spec.params.Gamma)
     # PROJECT'S CHOICE: control bounds
     u_max = np.array([bounds["sdot_max"], bounds["Omega_max"]] if moving else [bounds["Omega_max"]])
     s_lb, s_ub = ([spec.curve.s_min], [spec.curve.s_max]) if moving else ([], [])

@@ -182,7 +182,12 @@ def _compiled_or_built(compile, fingerprint, build, tag, keys, what, stacklevel,
 
 
 def local_derivatives(transcription, compile: bool = False) -> LocalDerivatives:
-    """The (memoized) local derivative functions of a transcription's kernel."""
+    """The (memoized) local derivative functions of a transcription's kernel.
+
+    They are keyed by the serialized functions, so every problem whose functions differ only
+    in the parameter values ``p`` (a Gamma sweep; with the reduced model, every body on a kind
+    of curve) shares them, in this process and through the disk cache.
+    """
     pr = transcription.problem
     fingerprint = "\n".join([
         VERSION, transcription.kernel.serialize(), repr(transcription.final_control_matrix().tolist()), pr.mayer.serialize(), pr.path.serialize(),

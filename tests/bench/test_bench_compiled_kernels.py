@@ -59,3 +59,37 @@ def test_missing_compiler_falls_back_to_pure_casadi(cache, monkeypatch):
         tr, sol = _solve("multiple-shooting", True)
     assert not tr.compiled and sol.success
     assert any("pure CasADi" in str(w.message) for w in caught)
+
+
+def _transfer(body=None, radius=None):
+    """transfer-circle's OCP, or the same transfer of another body on a circle of another radius."""
+    from fluid_ocp.problems import load_problem
+    from fluid_ocp.problems.build import build
+
+    spec = load_problem("transfer-circle")
+    if body is not None:
+        spec = spec.with_overrides({**{f"parameters.{k}": v for k, v in body.to_dict().items()},
+                                    "curve.radius": radius})
+    return build(spec).problem
+
+
+def test_a_new_body_on_a_known_curve_compiles_nothing(cache):
+    """The body's and the curve's numbers are parameters of the kernels: a second body on a
+    circle loads the first one's libraries, and they give the second body's own optimum."""
+    from fluid_ocp.models.parameters import fig3
+
+    first = ocp.make_transcription(_transfer(), "multiple-shooting", 20, substeps=1, compile=True)
+    assert first.compiled
+    derivatives.forget()                      # a new process would start like this
+    compiled, hits = codegen.STATS["compiled"], codegen.STATS["disk_hits"]
+    other = _transfer(fig3().replace(M=1.2, I=0.6, m=0.9, I_r=0.8, lambda1=0.4, lambda2=1.7,
+                                     lambda6=0.6, Gamma=0.8, mu=0.18, nu=0.12), 0.35)
+    tr = ocp.make_transcription(other, "multiple-shooting", 20, substeps=1, compile=True)
+    assert tr.compiled
+    assert codegen.STATS["compiled"] == compiled and codegen.STATS["disk_hits"] == hits + 1
+    sol = tr.solve(verify=False)
+    pure = ocp.make_transcription(other, "multiple-shooting", 20, substeps=1, compile=False).solve(verify=False)
+    assert sol.success and pure.success
+    assert abs(sol.objective - pure.objective) <= 1e-8 * abs(pure.objective)
+    assert sol.stats["iterations"] == pure.stats["iterations"]
+

@@ -4,13 +4,19 @@ The solvers know nothing of this: they call a hook ``progress(done, total, best)
 :func:`ocp.search.multistart.multistart`) and the command line hands them a :class:`Progress`.
 On a terminal the bar shows done/total, elapsed time, ETA and the best objective so far; when
 stderr is not a terminal (a pipe, a log file, CI) one plain line is written per step (never a
-carriage return); ``quiet`` writes nothing.
+carriage return); ``quiet`` writes nothing. While a display is open, the engine's one-line
+reports of a kernel compile ("compiling kernels for ... (once)", logged by
+:mod:`ocp.derivatives.codegen`) are written on the same stream.
 """
 from __future__ import annotations
 
+import logging
 import math
 import sys
 import time
+
+#: The engine's logger of kernel compiles (ocp.derivatives.codegen), shown while a display is open.
+COMPILE_LOGGER = "fluid_ocp.ocp.derivatives.codegen"
 
 
 def _isatty(stream) -> bool:
@@ -48,6 +54,7 @@ class Progress:
 
             self._bar = tqdm(total=total, desc=desc, unit=unit, file=self.stream, leave=True,
                              dynamic_ncols=True)
+        self._compiles = None if quiet else _CompileLines(self)
 
     def __call__(self, done: int, total: int | None = None, best: float | None = None,
                  note: str | None = None) -> None:
@@ -95,6 +102,9 @@ class Progress:
         return "  ".join(parts + extra)
 
     def close(self) -> None:
+        if self._compiles is not None:
+            self._compiles.detach()
+            self._compiles = None
         if self._bar is not None:
             self._bar.close()
             self._bar = None
@@ -105,6 +115,25 @@ class Progress:
     def __exit__(self, *exc):
         self.close()
         return False
+
+
+class _CompileLines(logging.Handler):
+    """Writes the engine's compile records as lines of a :class:`Progress` (on its stream)."""
+
+    def __init__(self, progress: Progress):
+        super().__init__(logging.INFO)
+        self.progress = progress
+        self.logger = logging.getLogger(COMPILE_LOGGER)
+        self.level_before = self.logger.level
+        self.logger.setLevel(logging.INFO)
+        self.logger.addHandler(self)
+
+    def emit(self, record) -> None:
+        self.progress.write(record.getMessage(), file=self.progress.stream)
+
+    def detach(self) -> None:
+        self.logger.removeHandler(self)
+        self.logger.setLevel(self.level_before)
 
 
 def add_quiet_flag(p) -> None:

@@ -16,13 +16,16 @@ Settings (environment):
     C compiler (default ``cc``/``gcc``) and optimisation flags (default ``-O1``: as fast as
     ``-O2`` here for straight-line kernels and compiles faster).
 
-:data:`STATS` counts compilations and cache hits (for tests and reports).
+:data:`STATS` counts compilations and cache hits (for tests and reports). A compile is
+reported, before it starts, as one INFO record of the logger ``fluid_ocp.ocp.derivatives.codegen``
+("compiling <label> (once)"); the command line shows it on stderr.
 """
 
 from __future__ import annotations
 
 import fcntl
 import hashlib
+import logging
 import os
 import shlex
 import shutil
@@ -40,6 +43,7 @@ __all__ = ["cache_dir", "compiler", "compile_functions", "forget_loaded", "STATS
 STATS = {"compiled": 0, "disk_hits": 0, "memory_hits": 0, "compile_seconds": 0.0}
 
 _LOADED: Dict[str, Dict[str, ca.Function]] = {}
+_log = logging.getLogger(__name__)
 
 
 class CompileError(RuntimeError):
@@ -71,7 +75,8 @@ def library_key(fingerprint: str) -> str:
 
 def compile_functions(fingerprint: str, build, names: Sequence[str],
                       options: Optional[Dict[str, dict]] = None,
-                      companions: Optional[Dict[str, Sequence[str]]] = None) -> Dict[str, ca.Function]:
+                      companions: Optional[Dict[str, Sequence[str]]] = None,
+                      label: str = "kernels") -> Dict[str, ca.Function]:
     """Load compiled versions of functions, compiling them on a cache miss.
 
     Parameters
@@ -88,6 +93,8 @@ def compile_functions(fingerprint: str, build, names: Sequence[str],
         name -> names of further functions `build` returns that go into the SAME library
         (e.g. ``jac_<name>``, ``adj1_<name>``: CasADi's external then uses them as the
         function's derivatives instead of differentiating it).
+    label : str
+        What is compiled, for the log record of a compile ("compiling <label> (once)").
 
     Returns
     -------
@@ -113,6 +120,7 @@ def compile_functions(fingerprint: str, build, names: Sequence[str],
             fcntl.flock(lock, fcntl.LOCK_EX)
             missing = [name for name, path in libs.items() if not path.is_file()]
             if missing:
+                _log.info("compiling %s (once)", label)
                 functions = {f.name(): f for f in build()}
                 _compile(folder, [functions[name] for name in missing],
                          {name: [functions[c] for c in (companions or {}).get(name, ())]

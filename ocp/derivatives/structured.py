@@ -76,7 +76,7 @@ class LocalDerivatives:
     """
 
     def __init__(self, kernel: ca.Function, problem, free_time: bool, compile: bool,
-                 fingerprint: str, final_control=None):
+                 fingerprint: str, final_control=None, label: str = "kernels"):
         pr = problem
         self.free_time = bool(free_time)
         names = kernel.name_in()
@@ -142,7 +142,7 @@ class LocalDerivatives:
         # (nlp_grad) that IPOPT's path never calls: finite differences suffice there.
         functions, self.compiled = _compiled_or_built(
             compile, fingerprint, build, tag, keys, "kernels", stacklevel=4,
-            options={f"{tag}_interval": {"enable_fd": True}})
+            options={f"{tag}_interval": {"enable_fd": True}}, label=label)
         self.functions = functions
         self.kernel = functions["interval"] if self.compiled else kernel
 
@@ -153,6 +153,7 @@ class LocalDerivatives:
                                 end_io + ["lam", "sigma"], ["grad", "hess"])]
 
         self._build_lagrangian, self._fingerprint, self._tag = build_lagrangian, fingerprint, tag
+        self._label = label
         self._lagrangian = None
 
     def lagrangian(self) -> Dict[str, ca.Function]:
@@ -161,18 +162,20 @@ class LocalDerivatives:
         if self._lagrangian is None:
             self._lagrangian, _ = _compiled_or_built(
                 self.compiled, self._fingerprint + "\nlagrangian", self._build_lagrangian, self._tag,
-                ["interval_lag", "end_lag"], "Lagrangian kernels", stacklevel=3)
+                ["interval_lag", "end_lag"], "Lagrangian kernels", stacklevel=3,
+                label=f"{self._label} (fatrop's Lagrangian)")
         return self._lagrangian
 
 
-def _compiled_or_built(compile, fingerprint, build, tag, keys, what, stacklevel, options=None):
+def _compiled_or_built(compile, fingerprint, build, tag, keys, what, stacklevel, options=None,
+                       label="kernels"):
     """``({key: function}, compiled)``: the functions ``build()`` makes (named ``{tag}_{key}``),
-    compiled and loaded from the disk cache when `compile`, else (or when compiling fails, with
-    a warning `stacklevel` frames up) as built, in pure CasADi."""
+    compiled and loaded from the disk cache when `compile` (a compile logged as `label`), else
+    (or when compiling fails, with a warning `stacklevel` frames up) as built, in pure CasADi."""
     if compile:
         try:
             loaded = codegen.compile_functions(fingerprint, build, [f"{tag}_{k}" for k in keys],
-                                               options)
+                                               options, label=label)
             return {k: loaded[f"{tag}_{k}"] for k in keys}, True
         except codegen.CompileError as err:
             import warnings
@@ -194,8 +197,10 @@ def local_derivatives(transcription, compile: bool = False) -> LocalDerivatives:
         pr.boundary.serialize(), f"free_time={pr.free_time}"])
     key = hashlib.sha256(fingerprint.encode()).hexdigest() + f"|compile={bool(compile)}"
     if key not in _MEMO:
+        options = " ".join(f"{k}={v}" for k, v in transcription.options.items())
+        label = f"kernels for {pr.dynamics.name()}, {transcription.name} {options}".rstrip()
         _MEMO[key] = LocalDerivatives(transcription.kernel, pr, pr.free_time, compile, fingerprint,
-                                      transcription.final_control_matrix())
+                                      transcription.final_control_matrix(), label)
     return _MEMO[key]
 
 

@@ -93,3 +93,32 @@ def test_a_new_body_on_a_known_curve_compiles_nothing(cache):
     assert abs(sol.objective - pure.objective) <= 1e-8 * abs(pure.objective)
     assert sol.stats["iterations"] == pure.stats["iterations"]
 
+
+def test_a_compile_is_logged_once_and_a_cache_hit_not_at_all(cache, caplog):
+    import logging
+
+    with caplog.at_level(logging.INFO, logger=codegen.__name__):
+        ocp.make_transcription(_transfer(), "multiple-shooting", 10, substeps=1, compile=True)
+        derivatives.forget()
+        ocp.make_transcription(_transfer(), "multiple-shooting", 10, substeps=1, compile=True)
+    lines = [r.getMessage() for r in caplog.records if r.name == codegen.__name__]
+    assert lines == ["compiling kernels for kinem_1_circle, multiple-shooting substeps=1 "
+                     "check_points=0 (once)"]
+
+
+def test_an_open_progress_display_writes_the_compile_line(cache):
+    """The command line's progress display (cli.progress) shows the engine's compile record on
+    its stream; a quiet one does not."""
+    import io
+
+    from fluid_ocp.cli.progress import Progress
+
+    shown, quiet = io.StringIO(), io.StringIO()
+    with Progress("t", 1, stream=quiet, quiet=True):
+        ocp.make_transcription(benchmark_problem(), "multiple-shooting", 10, substeps=3, compile=True)
+    derivatives.forget()
+    with Progress("t", 1, stream=shown):
+        ocp.make_transcription(benchmark_problem(), "multiple-shooting", 10, substeps=5, compile=True)
+    assert quiet.getvalue() == ""
+    assert shown.getvalue().splitlines() == [
+        "compiling kernels for f, multiple-shooting substeps=5 check_points=0 (once)"]

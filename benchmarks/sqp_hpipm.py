@@ -20,8 +20,8 @@ def solve_sqp(tr, guess, max_iter=100, convexify="regularize"):
     `convexify`: sqpmethod's ``convexify_strategy`` ("regularize", "eigen-clip", ...; on the
     stage layout the Hessian is block diagonal by stage, so eigen-clip works stage by stage).
     """
-    stage = getattr(tr, "_stage_nlp", None) or StageNLP(tr)
-    tr._stage_nlp = stage
+    stage = getattr(tr, "_stage_sqp", None) or StageNLP(tr, "casadi")   # differentiated by AD
+    tr._stage_sqp = stage
     key = (convexify, max_iter)
     solver = getattr(tr, "_sqp_hpipm", {}).get(key)
     if solver is None:

@@ -55,13 +55,10 @@ __all__ = ["StageDerivatives", "stage_derivatives"]
 
 
 def stage_derivatives(stage) -> Optional["StageDerivatives"]:
-    """The stage derivatives of a :class:`~ocp.solvers.fatrop.StageNLP`, or None when they do not apply
-    (CasADi AD derivatives, or the Mayer term and the boundary conditions on different copies
-    of a free final time)."""
-    tr = stage.transcription
-    if tr.local is None or stage.end_tf_mismatch:
-        return None
-    return StageDerivatives(stage)
+    """The stage derivatives of a :class:`~ocp.solvers.fatrop.StageNLP`, or None when they do not
+    apply (``stage.structured`` is False: CasADi AD derivatives asked for or the only ones there
+    are, or the Mayer term and the boundary conditions on different copies of a free final time)."""
+    return StageDerivatives(stage) if stage.structured else None
 
 
 def _key(arg, which):

@@ -122,7 +122,9 @@ def compiled_kernel(tr) -> Optional[ca.Function]:
                 sx(adj.jacobian(), derived[2])]
 
     try:
-        return codegen.compile_functions(fingerprint, build, [name], companions={name: derived})[name]
+        return codegen.compile_functions(fingerprint, build, [name], companions={name: derived},
+                                         label=f"kernels for {tr.problem.dynamics.name()} with their "
+                                               "derivatives (fatrop, CasADi AD)")[name]
     except codegen.CompileError as err:
         warnings.warn(f"fatrop: compiled kernel unavailable, using CasADi AD: {err}", stacklevel=3)
         return None
@@ -134,11 +136,23 @@ class StageNLP:
     Parameters
     ----------
     transcription : Transcription
+    derivatives : {"structured", "casadi"}, optional
+        How fatrop's derivatives will be formed (default: the transcription's
+        ``fatrop_derivatives``, else :data:`DERIVATIVES`). With "structured" (when the stage
+        derivatives apply, :attr:`structured`) the graph only gives values: its kernel is the
+        transcription's own, compiled when it compiles, and nobody differentiates it; with
+        "casadi" CasADi's AD differentiates this graph, over the kernel compiled with its own
+        derivatives (:func:`compiled_kernel`) or the symbolic one.
 
     Attributes
     ----------
     nlp : dict
         ``{"x", "p", "f", "g"}`` in stage order.
+    derivatives : str
+    structured : bool
+        True when :mod:`ocp.derivatives.stage` gives fatrop's derivatives (structured
+        derivatives requested, the transcription has them, and the end-point terms use one copy
+        of a free final time).
     nx, nu, ng : list of int
         Stage sizes, length N+1 (the structure handed to fatrop).
     w_index : ndarray of int
@@ -156,11 +170,14 @@ class StageNLP:
         constraint depending on the control (evaluated at the last node, which has none).
     """
 
-    def __init__(self, transcription):
+    def __init__(self, transcription, derivatives: Optional[str] = None):
         tr = transcription
         pr, n = tr.problem, tr.intervals
         self.transcription = tr
         bnd_at_start = self._check(pr)
+        self.derivatives = derivatives or getattr(tr, "fatrop_derivatives", DERIVATIVES)
+        self.structured = (self.derivatives == "structured" and tr.local is not None
+                           and not self.end_tf_mismatch)
         nx, nu, ntf = pr.nx, pr.nu, int(pr.free_time)
         nz = tr.w_layout.shapes["Z"][0]
         ns, nc = nx + ntf, nu + nz              # stage state and control sizes
@@ -176,9 +193,10 @@ class StageNLP:
         TF = S[nx:, :] if ntf else ca.repmat(ca.MX(pr.tf), 1, n + 1)
         p = ca.MX.sym("p", pr.n_p)
         h = TF[:, :n] * ca.DM(tr.mesh.array).T
-        # fatrop reads the stage structure off the kernel's Jacobian sparsity: the symbolic
-        # kernel, or the compiled one that carries its own Jacobian and Hessian
-        kernel = compiled_kernel(tr) or tr.kernel
+        # values only with the stage derivatives: the transcription's (compiled) interval kernel;
+        # for CasADi's AD the symbolic kernel, or the compiled one that carries its own Jacobian
+        # and Hessian (a compile of its own, as large as the interval Hessian's)
+        kernel = tr.local.kernel if self.structured else (compiled_kernel(tr) or tr.kernel)
         defect, colloc, quad, path = kernel.map(n)(X[:, :n], X[:, 1:], U, h, p, Z)
         gap = ca.vertcat(-defect, S[nx:, 1:] - S[nx:, :n]) if ntf else -defect
         stages = ca.vertcat(gap, colloc, path)                       # (ns + ng_k, N)
@@ -281,8 +299,9 @@ def _solver(tr, options: dict, verbose: bool) -> ca.Function:
     if key not in tr._solvers:
         start = time.perf_counter()
         stage = getattr(tr, "_stage_nlp", None)
-        if stage is None:
-            stage = tr._stage_nlp = StageNLP(tr)
+        if stage is None or stage.derivatives != mode:
+            stage = tr._stage_nlp = StageNLP(tr, mode)
+            tr.__dict__.pop("_stage_derivatives", None)
         nlp = stage.nlp
         extra = {}
         if mode == "structured":

@@ -111,10 +111,12 @@ def test_fatrop_exception_is_a_failed_result():
 @pytest.mark.parametrize("method", METHODS)
 def test_fatrop_compiled_kernel_derivatives_equal_casadi_ad(method):
     """The compiled kernel with its own Jacobian and Hessian (ocp.solvers.fatrop.compiled_kernel)
-    gives fatrop the same iterates as CasADi's AD of the symbolic kernel."""
+    gives fatrop the same iterates as CasADi's AD of the symbolic kernel (the "casadi" route:
+    the default stage derivatives never differentiate the kernel)."""
     runs = []
     for compile in (False, True):
         tr = ocp.make_transcription(bryson_denham(), method, 15, compile=compile)
+        tr.fatrop_derivatives = "casadi"
         assert (compiled_kernel(tr) is not None) == compile
         runs.append(tr.solve(nlp="fatrop", verify=False))
     plain, compiled = runs
@@ -122,6 +124,27 @@ def test_fatrop_compiled_kernel_derivatives_equal_casadi_ad(method):
     assert compiled.stats["iterations"] == plain.stats["iterations"]
     assert abs(compiled.objective - plain.objective) <= 1e-10 * abs(plain.objective)
     np.testing.assert_allclose(compiled.costate, plain.costate, rtol=0, atol=1e-8)
+
+
+@pytest.mark.skipif(codegen.compiler() is None, reason="no C compiler")
+@pytest.mark.parametrize("method", METHODS)
+def test_fatrop_on_compiled_kernels_compiles_only_its_lagrangian(method, tmp_path, monkeypatch):
+    """With the stage derivatives (the default) the stage NLP's values come from IPOPT's own
+    compiled kernel: fatrop adds interval_lag and end_lag to the cache, not the kernel again with
+    its derivatives, and takes the iterations of the uncompiled route."""
+    from fluid_ocp.ocp.derivatives import structured
+
+    monkeypatch.setenv("OCP_CACHE_DIR", str(tmp_path))
+    structured.forget()
+    tr = ocp.make_transcription(bryson_denham(), method, 15, compile=True)
+    before = codegen.STATS["compiled"]
+    compiled = tr.solve(nlp="fatrop", verify=False)
+    assert codegen.STATS["compiled"] - before == 2
+    structured.forget()
+    plain = ocp.make_transcription(bryson_denham(), method, 15).solve(nlp="fatrop", verify=False)
+    assert compiled.status == "solved"
+    assert compiled.stats["iterations"] == plain.stats["iterations"]
+    assert abs(compiled.objective - plain.objective) <= 1e-10 * abs(plain.objective)
 
 
 STAGE_CASES = {"min-time-di": min_time_double_integrator, "bryson-denham": bryson_denham}

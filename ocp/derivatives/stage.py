@@ -387,6 +387,18 @@ class StageDerivatives:
 
         self._build(stage, tr, n, nw, ng, X, TF, U, Z, tf_end)
 
+    def _end_hessian(self, nw, hess_e) -> ca.MX:
+        """The end term's Hessian (nw, nw) on the nonzeros the end block reaches, not on the whole
+        pattern: CasADi's Hessian of f's part then multiplies and scatters those alone (the
+        whole pattern's zeros cost as much as the g part's Hessian)."""
+        A = self.hess_A[:, self.n_hess_interval:]
+        rows = np.unique(np.asarray(A.sparsity().get_triplet()[0], int))
+        if rows.size == 0:
+            return ca.MX(nw, nw)
+        r, c = (np.asarray(v, int)[rows] for v in self.hess_sparsity.get_triplet())
+        return ca.MX(ca.Sparsity.triplet(nw, nw, r.tolist(), c.tolist()),
+                     ca.mtimes(A[rows.tolist(), :], hess_e))
+
     def _build(self, stage, tr, n, nw, ng, X, TF, U, Z, tf_end):
         pr, loc = tr.problem, tr.local
         F = {**loc.functions, **loc.lagrangian()}
@@ -422,9 +434,9 @@ class StageDerivatives:
             grad_i, hess_i = F["interval_lag"].map(n)(*args, zr, af)
             grad_f_lag = ca.mtimes(self.lag_A[:, :nli + nle], ca.vertcat(ca.vec(grad_i), grad_e))
             H_f = ca.MX(self.hess_sparsity, ca.mtimes(self.hess_A, ca.vertcat(ca.vec(hess_i), hess_e)))
-        else:
+        else:   # the end term alone: its Hessian on its own nonzeros (none for a minimum time)
             grad_f_lag = ca.mtimes(self.lag_A[:, nli:nli + nle], grad_e)
-            H_f = ca.MX(self.hess_sparsity, ca.mtimes(self.hess_A[:, self.n_hess_interval:], hess_e))
+            H_f = self._end_hessian(nw, hess_e)
         lam_r_g = ca.substitute(lam_r, lam, ag)
         grad_i, hess_i = F["interval_lag"].map(n)(*args, lam_r_g, 0)
         grad_e, hess_e = F["end_lag"](*end_args, ca.substitute(lam_end, lam, ag), 0)

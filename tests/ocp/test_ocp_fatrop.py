@@ -246,7 +246,7 @@ def test_interval_and_end_lagrangian_functions_equal_casadi_ad_of_the_kernel(met
 
 
 @pytest.mark.parametrize("method", METHODS)
-@pytest.mark.parametrize("case", ["nonlinear-free-time", "min-time-di"])
+@pytest.mark.parametrize("case", ["nonlinear-free-time", "nonlinear-mayer", "min-time-di"])
 def test_fatrop_nlp_functions_equal_casadi_ad_of_the_stage_nlp(case, method):
     """The functions fatrop's plugin builds from the stage derivatives (nlp_f, nlp_g, nlp_jac_g,
     nlp_grad_f, nlp_hess_l: both its outputs) equal CasADi's AD of the stage NLP, at points visited in the
@@ -254,7 +254,10 @@ def test_fatrop_nlp_functions_equal_casadi_ad_of_the_stage_nlp(case, method):
     asked for every block (fatrop's Hessian never asks for J'), is exact too."""
     from fluid_ocp.ocp.derivatives.stage import StageDerivatives
 
-    problem = _nonlinear_free_time_problem() if case == "nonlinear-free-time" else min_time_double_integrator()
+    problem = {"nonlinear-free-time": _nonlinear_free_time_problem,
+               # no quadrature: f's Hessian is the end term's alone, on its own nonzeros
+               "nonlinear-mayer": lambda: replace(_nonlinear_free_time_problem(), lagrange=None),
+               "min-time-di": min_time_double_integrator}[case]()
     tr = ocp.make_transcription(problem, method, 5)
     tr.solve(nlp="fatrop", verify=False, ipopt={"max_iter": 1})
     solver = list(tr._solvers.values())[-1]

@@ -1,9 +1,10 @@
 """Where an iteration's time goes, IPOPT against fatrop, on the same transcription.
 
 Run: python benchmarks/fatrop_split.py [--repeats 3] [--intervals 50 100 200 400]
-     [--scaling 1000] [--sweep 21] [--sqp] [--robustness 6]
+     [--scaling 1000] [--sweep 21] [--sqp] [--robustness 6] [--problem NAME|FILE] [--body A B]
 
-transfer-circle, multiple shooting with ONE RK4 step per interval, the problem file's
+transfer-circle (or ``--problem``; ``--body A B``: its parameters and shell replaced by the
+elliptic body of benchmarks/new_body.py), multiple shooting with ONE RK4 step per interval, the problem file's
 straight-line start, both NLP solvers on the same transcription object (IPOPT with the
 compiled structured derivatives of ocp.derivatives; fatrop on the stage-wise NLP of
 ocp.fatrop with the same interval derivatives scattered into the stage layout,
@@ -180,9 +181,16 @@ def main(argv=None):
                     help="multistart sets of the named problems with both solvers")
     ap.add_argument("--problems", nargs="+", default=["transfer-circle", "transfer-gamma0",
                                                       "transfer-slider", "hold-circle"])
+    ap.add_argument("--problem", default="transfer-circle", help="the problem of the grid")
+    ap.add_argument("--body", type=float, nargs=2, metavar=("A", "B"),
+                    help="the grid's problem with the elliptic body A, B of benchmarks/new_body.py")
     args = ap.parse_args(argv)
-    built = build(load_problem("transfer-circle"))
-    print("transfer-circle, multiple shooting, 1 RK4 step per interval; medians of", args.repeats)
+    from new_body import with_body          # noqa: E402  (benchmarks/new_body.py)
+
+    spec = load_problem(args.problem)
+    built = build(with_body(spec, *args.body) if args.body else spec)
+    label = Path(args.problem).stem + (f" (body a={args.body[0]:g} b={args.body[1]:g})" if args.body else "")
+    print(f"{label}, multiple shooting, 1 RK4 step per interval; medians of", args.repeats)
     if args.intervals or args.scaling:
         grid(built.problem, built.guess, args.intervals + args.scaling, args.repeats,
              args.fatrop_derivatives)

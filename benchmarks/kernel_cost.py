@@ -1,12 +1,15 @@
 """Cost of the compiled interval kernels: SX operations and instructions per call.
 
 Run: python benchmarks/kernel_cost.py [PROBLEM ...] [--substeps 1 4] [--callgrind] [--time]
+     [--method collocation --degree 3]
 
 For each problem (a name or a problem file; default transfer-circle and the two bodies of
 benchmarks/problems/) and each number of RK4 steps per interval, the local functions of a
 multiple-shooting transcription (:mod:`ocp.derivatives.structured`: the interval kernel, its
 Jacobian, its Lagrangian Hessian, and ``interval_lag``, fatrop's gradient and Hessian) are
-compiled as the engine compiles them (into ``$OCP_CACHE_DIR``) and measured:
+compiled as the engine compiles them (into ``$OCP_CACHE_DIR``) and measured (``--method
+collocation``: the collocation kernels of ``--degree``, one row set per degree instead of per
+number of RK4 steps):
 
 * ``SX ops``: CasADi's operation count of the function as it is generated (after the CSE the
   engine applies before compiling), ``Function.n_instructions()``;
@@ -168,6 +171,8 @@ def main(argv=None) -> int:
     ap.add_argument("--callgrind", action="store_true", help="instructions per call (valgrind)")
     ap.add_argument("--time", action="store_true", help="wall ns per call (quiet machine)")
     ap.add_argument("--calls", type=int, default=200, help="calls per callgrind run")
+    ap.add_argument("--method", default="multiple-shooting", choices=("multiple-shooting", "collocation"))
+    ap.add_argument("--degree", type=int, nargs="+", default=[3], help="collocation degrees")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         driver = Path(tmp) / "driver"
@@ -175,14 +180,15 @@ def main(argv=None) -> int:
             (Path(tmp) / "driver.c").write_text(DRIVER)
             subprocess.run([codegen.compiler() or "cc", "-O1", str(Path(tmp) / "driver.c"), "-o",
                             str(driver), "-ldl"], check=True)
-        print(f"{'problem':<18}{'RK4':>4} {'function':<14}{'SX ops':>8}"
+        print(f"{'problem':<18}{'RK4' if args.method == 'multiple-shooting' else 'deg':>4} {'function':<14}{'SX ops':>8}"
               + (f"{'Ir/call':>10}" if args.callgrind else "") + (f"{'ns/call':>10}" if args.time else ""))
         for name in args.problems:
             built = build(load_problem(name))
             label = Path(name).stem
-            for m in args.substeps:
-                tr = ocp.make_transcription(built.problem, "multiple-shooting", built.spec.solver["intervals"],
-                                            substeps=m, compile=True)
+            shooting = args.method == "multiple-shooting"
+            for m in (args.substeps if shooting else args.degree):
+                tr = ocp.make_transcription(built.problem, args.method, built.spec.solver["intervals"],
+                                            **({"substeps": m} if shooting else {"degree": m}), compile=True)
                 loc = tr.local
                 loc.lagrangian()                     # compiled on first use
                 sx, libs = sx_functions(loc, tr), libraries(loc)

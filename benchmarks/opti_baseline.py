@@ -9,12 +9,13 @@ sides solve the same problem, and samples the initial guess from the same :class
 at the same points as the project (nodes, interval midpoints, collocation points).
 
 Run: python benchmarks/opti_baseline.py [--problem transfer-circle] [--method multiple-shooting]
-     [--intervals 100] [--substeps 1] [--repeats 3]
+     [--intervals 100] [--substeps 1] [--repeats 3] [--body A B]
 
 solves the named problem (its problem file's guess) with Opti, the engine with IPOPT and the
 engine with fatrop (compiled kernels), interleaved, and prints the medians of process CPU time
 (the machine may be shared): per solve (build + solve) and per iteration (the NLP solver's
-``t_proc_total`` over its iterations), and Opti's over each side's (per iteration and per solve).
+``t_proc_total`` over its iterations; for the engine split into evaluations, ``t_proc_nlp_*``,
+and the solver's own work), and Opti's over each side's (per iteration and per solve).
 """
 from __future__ import annotations
 
@@ -156,8 +157,18 @@ def main(argv=None) -> int:
     ap.add_argument("--intervals", type=int, default=100)
     ap.add_argument("--substeps", type=int, default=1, help="RK4 steps per interval (both sides)")
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--body", type=float, nargs=2, metavar=("A", "B"),
+                    help="the problem with the elliptic body A, B of benchmarks/new_body.py")
     args = ap.parse_args(argv)
     spec = load_problem(args.problem)
+    if args.body:
+        import sys
+        from pathlib import Path
+
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from new_body import with_body
+
+        spec = with_body(spec, *args.body)
     built = build(spec)
     sv = spec.solver
     ipopt = {"max_iter": sv["max_iter"]}
@@ -165,23 +176,29 @@ def main(argv=None) -> int:
     for _ in range(args.repeats):                  # interleaved
         r = solve_opti(built.problem, args.method, args.intervals, guess=built.guess, substeps=args.substeps,
                        degree=sv["degree"], scheme=sv["scheme"], ipopt=ipopt)
-        runs["opti"].append((r["objective"], r["iterations"], r["cpu_seconds"], r["solve_cpu_seconds"], r["status"]))
+        runs["opti"].append((r["objective"], r["iterations"], r["cpu_seconds"], r["solve_cpu_seconds"], r["status"],
+                             None))
         for nlp in ("ipopt", "fatrop"):
             cpu = time.process_time()
             tr = ocp.make_transcription(built.problem, args.method, args.intervals, degree=sv["degree"],
                                         scheme=sv["scheme"], substeps=args.substeps, compile=True)
             sol = tr.solve(built.guess, ipopt=ipopt, verify=False, nlp=nlp)
             cpu = time.process_time() - cpu
-            runs[nlp].append((sol.objective, sol.stats["iterations"], cpu,
-                              float(sol.stats["t_proc"]["t_proc_total"]), sol.status))
+            t_proc = sol.stats["t_proc"]
+            runs[nlp].append((sol.objective, sol.stats["iterations"], cpu, float(t_proc["t_proc_total"]),
+                              sol.status, sum(v for k, v in t_proc.items() if k.startswith("t_proc_nlp_"))))
     print(f"{args.problem} {args.method} N={args.intervals} substeps={args.substeps}; CPU, medians of {args.repeats}")
     med = {}
     for side, rows in runs.items():
-        f, it, _, _, status = rows[0]
+        f, it, _, _, status, _ = rows[0]
         total = statistics.median(r[2] for r in rows)
         per_it = statistics.median(1e3 * r[3] / max(r[1], 1) for r in rows)
         med[side] = (total, per_it)
-        print(f"  {side:<7} f={f:.8f} ({status}) {it:4d} it  solve+build {total:8.3f} s  {per_it:8.3f} ms/it")
+        split = ""
+        if rows[0][5] is not None:          # the engine's sides: evaluations + the solver's own work
+            ev = statistics.median(1e3 * r[5] / max(r[1], 1) for r in rows)
+            split = f" = eval {ev:6.3f} + solver {per_it - ev:6.3f}"
+        print(f"  {side:<7} f={f:.8f} ({status}) {it:4d} it  solve+build {total:8.3f} s  {per_it:8.3f} ms/it{split}")
     for side in ("ipopt", "fatrop"):
         same = abs(runs[side][0][0] - runs["opti"][0][0]) <= 1e-6 * abs(runs["opti"][0][0])
         print(f"  Opti / {side:<7} per iteration {med['opti'][1] / med[side][1]:6.1f}x   per solve "

@@ -38,23 +38,13 @@ BOX_PASSES = 3           # at most this many re-solves to keep a hold in its box
 BOTH = ("multiple-shooting", "collocation")
 GAIT_RESOLUTION = 4        # screening intervals per period of the best gait
 MAX_SCREEN_INTERVALS = 200
-POLISH = 4                 # distinct optima refined after the screen (and the hops) ...
-POLISH_FINISH = 2          # ... the lowest 2 of them after POLISH_FIRST passes to the end
-POLISH_FIRST = 3
 POLISH_SWITCHES = 0.25     # the polish also refines around bang-bang switches (ocp.search.refine)
-POLISH_PASSES = 6          # refinement passes of the polish (the reference search's setting)
 # the screen only ranks basins, on a grid of its own (screen_grid) with compiled kernels; the
 # polish and the result keep the problem's own settings. Its RK4 steps are at most a stroke /
 # RK4_PER_STROKE: with one step per interval of the estimated grid, a generated body whose
 # horizon was 6x the estimate screened at T = 55, at T = 90 with steps of a sixth of a stroke
 RK4_PER_STROKE = 8
-# basin hopping from the HOP_HEADS lowest screened optima, HOPS perturbations each
-# (ocp.search.strategy.search): on transfer-circle 30 hops from the best of 60 screened starts
-# went 4.70756 -> 4.70162 on the screen's grid, below the best of 1000 fresh starts (4.7035)
-HOPS = 15                  # per head on a screen of HOP_GRID intervals, fewer on finer ones
-HOP_GRID = 50              # (a hop's cost grows with N: transfer-slender at Gamma = 0 screens
-HOP_HEADS = 4              #  on N = 163, where 15 hops from each of 2 optima took 3.2 s)
-MAX_STARTS = 400           # the most starts a search screens (its rule usually stops it sooner)
+DEFAULT_SEARCH = Search()  # a transfer's search; solver.starts and solver.budget override
 
 
 @dataclass(repr=False)
@@ -163,16 +153,15 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
     if (spec.kind == "transfer" and built.plans and starts > 1 and len(methods) == 1
             and guess is None and not seeds):
         grid = screen_grid(built, intervals)
-        n0 = grid.at(built.plans[0].horizon)[0]
         # a search compiles its kernels unless told not to: hundreds of solves repay the
         # compile (once per model, then from the disk cache; pure CasADi without a compiler)
         searching = {**options, "compile": search_compile(compile)}
         screen = {}
-        config = Search(min_starts=starts, max_starts=max(starts, MAX_STARTS), polish=POLISH,
-                        max_passes=POLISH_PASSES, hops=max(4, round(HOPS * min(1.0, HOP_GRID / n0))),
-                        hop_heads=HOP_HEADS, seed=sv["seed"], finish=POLISH_FINISH,
-                        first_passes=POLISH_FIRST, max_seconds=budget or None,
-                        switches=POLISH_SWITCHES if switches is None else switches)
+        # the search's own defaults (ocp.search.strategy.Search, chosen on the benchmark family)
+        config = replace(DEFAULT_SEARCH, min_starts=starts,
+                         max_starts=max(starts, DEFAULT_SEARCH.max_starts), seed=sv["seed"],
+                         max_seconds=budget or None,
+                         switches=POLISH_SWITCHES if switches is None else switches)
         sol = search(lambda: built.problem, start_sequence(built), method=method, config=config,
                      jobs=jobs, progress=progress, screen_options=screen, grid=grid,
                      horizon=built.plans[0].horizon, **searching)

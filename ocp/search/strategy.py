@@ -74,10 +74,18 @@ class Search:
     polish, finish, first_passes, max_passes : int
         The `polish` lowest distinct optima get `first_passes` refinement passes, then the
         `finish` lowest of them the rest up to `max_passes` (`finish` None: all of them).
+    polish_within : float
+        Only optima within this relative distance of the lowest are polished (an optimum far
+        above it does not refine below it).
     tol, switches : float
         Refinement tolerance and switch refinement (:func:`ocp.search.refine.refine`).
     rel : float
-        Relative difference of two objectives counted as one optimum.
+        Relative difference of two objectives counted as one optimum (the record's ``optima``).
+    distinct : float
+        Relative difference below which two screened optima count as one basin when the
+        search picks the optima to hop from and to polish and when it counts the tail: the
+        screen's own discretization error (optima of a coarse grid this close often refine
+        to the same optimum).
     seed : int
         Seeds the hops' perturbations.
     max_work : int, optional
@@ -90,25 +98,27 @@ class Search:
     """
 
     min_starts: int = 16
-    max_starts: int = 400
+    max_starts: int = 200
     batch: int = 8
     pilot: int = 8
     stop_at: float = 0.05
-    tail: float = 0.02
+    tail: float = 0.01
     confirm_at: float = 0.05
-    hops: int = 15
-    hop_heads: int = 4
-    patience: Optional[int] = None
-    max_hop_work: Optional[int] = None
+    hops: int = 12
+    hop_heads: int = 6
+    patience: Optional[int] = 5
+    max_hop_work: Optional[int] = 800_000
     polish: int = 4
+    polish_within: float = 0.02
     finish: Optional[int] = 2
     first_passes: int = 3
     max_passes: int = 6
     tol: float = 1e-6
     switches: Optional[float] = 0.25
     rel: float = SAME_OPTIMUM
+    distinct: float = 2e-3
     seed: int = 0
-    max_work: Optional[int] = 2_000_000
+    max_work: Optional[int] = 800_000
     max_seconds: Optional[float] = None
 
     def __post_init__(self):
@@ -124,7 +134,8 @@ class Search:
                f"Search.max_starts ({self.max_starts}) must be >= min_starts ({self.min_starts})")
         for name in ("stop_at", "confirm_at"):
             _check(0.0 <= getattr(self, name) <= 1.0, f"Search.{name} must be in [0, 1]")
-        _check(self.tail >= 0.0 and self.rel >= 0.0, "Search.tail and Search.rel must be >= 0")
+        _check(min(self.tail, self.rel, self.distinct, self.polish_within) >= 0.0,
+               "Search.tail, rel, distinct and polish_within must be >= 0")
         _check(self.finish is None or self.finish >= 1, "Search.finish must be None or >= 1")
         _check(self.switches is None or 0.0 < self.switches <= 1.0, "Search.switches must be in (0, 1]")
         _check(self.max_seconds is None or self.max_seconds > 0, "Search.max_seconds must be > 0")
@@ -137,7 +148,7 @@ def how_sure(values, config: Search, best: Optional[float] = None) -> dict:
     """The screen's evidence: lower-tail starts ``n`` and their distinct optima ``w``
     (:func:`.stopping.tail_counts`, relative to `best` when an optimum below the screen's is
     known) and ``missed``, the estimated chance that a lower basin was missed."""
-    n, w = tail_counts(values, config.tail, config.rel, best)
+    n, w = tail_counts(values, config.tail, config.distinct, best)
     return {"tail_starts": n, "tail_optima": w, "missed": missed_chance(n, w)}
 
 
@@ -297,7 +308,7 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
             best_so_far[0] = math.inf
             t_build += prepare(work, mesh)
         t_screen = time.monotonic()
-        groups = cluster(objectives(screened), config.rel)
+        groups = cluster(objectives(screened), config.distinct)
         hop_from = [g[0] for g in groups[:config.hop_heads]] if config.hops > 0 else []
         chain_work = None if config.max_hop_work is None else config.max_hop_work // max(len(hop_from), 1)
         hopped = pool.map_within(runs.hop, [(work, i, screened[i], mesh, config.hops, config.seed,
@@ -306,8 +317,8 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
         t_hop = time.monotonic()
         candidates = screened + hopped        # hop j is candidate len(screened) + j
         values = objectives(candidates)
-        groups = cluster(values, config.rel)
-        heads = [g[0] for g in groups[:config.polish]] or [0]
+        groups = cluster(values, config.distinct)
+        heads = _polish_heads(values, groups, config)
         polished = _polish(pool, work, candidates, heads, mesh, config, jobs)
     finally:
         pool.close()
@@ -328,7 +339,7 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
         "objectives": [float(r.objective) for r in screened],
         "statuses": [r.status for r in screened],
         "methods": [method] * n_screen,
-        "optima": [{"objective": float(values[g[0]]), "count": len(g)} for g in groups],
+        "optima": [{"objective": float(values[g[0]]), "count": len(g)} for g in cluster(values, config.rel)],
         "reached_best": sum(1 for i in best_group if i < n_screen),
         **sure,
         "confirmed": bool(winner.success and sure["missed"] <= config.confirm_at),
@@ -351,6 +362,16 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
                    "relative": (high - low) / max(1.0, abs(low)) if good.size else np.nan},
     }
     return sol
+
+
+def _polish_heads(values, groups, config: Search) -> list[int]:
+    """The lowest member of each of the `polish` lowest distinct optima within `polish_within`
+    of the lowest ([0] when none succeeded)."""
+    if not groups:
+        return [0]
+    low = values[groups[0][0]]
+    return [g[0] for g in groups[:config.polish]
+            if values[g[0]] <= low + config.polish_within * max(1.0, abs(low))]
 
 
 def _polish(pool, work, candidates, heads, mesh, config: Search, jobs: int) -> list:

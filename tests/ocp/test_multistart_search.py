@@ -165,7 +165,7 @@ def _two_basins_drifting() -> OCP:
 def test_a_staged_polish_finishes_only_the_lowest_candidates(finish, intervals):
     sol = search(_two_basins_drifting, Starts([1.5, -1.0]), mesh=8, verify=False,
                  config=Search(min_starts=2, max_starts=2, pilot=2, polish=2, finish=finish,
-                               first_passes=1, max_passes=3, tol=1e-14))
+                               first_passes=1, max_passes=3, tol=1e-14, polish_within=1.0))
     ms = sol.multistart
     assert sorted(p["intervals"] for p in ms["polished"]) == intervals     # 8 -> 16 -> 32
     assert len(sol.history) == (1 + 2 if finish else 3)
@@ -194,8 +194,18 @@ def test_hops_reach_a_basin_no_start_reached(jobs):
     one = dict(min_starts=2, max_starts=2, pilot=2)
     without = search(_ripples, Starts([0.5, 0.4]), config=Search(**one, hops=0), **kw)
     assert without.objective == pytest.approx(_ripple_minimum(0.2, 0.9), abs=1e-7)
-    sol = search(_ripples, Starts([0.5, 0.4]), config=Search(**one, hops=20, hop_heads=1, seed=3), **kw)
+    sol = search(_ripples, Starts([0.5, 0.4]),
+                 config=Search(**one, hops=20, hop_heads=1, seed=3, patience=None), **kw)
     ms = sol.multistart
     assert sol.objective == pytest.approx(_ripple_minimum(1.2, 1.9), abs=1e-7)   # the lowest
     assert ms["best"] == ms["starts"]                       # hop 0: index starts + 0
     assert ms["hops"][0]["tries"] == 20 and ms["hops"][0]["accepted"] >= 1
+
+
+def test_a_hop_chain_ends_after_its_patience_runs_out():
+    # from the lowest ripple no perturbation finds anything lower: the chain stops after 3 tries
+    kw = dict(mesh=8, verify=False)
+    sol = search(_ripples, Starts([1.6]), config=Search(min_starts=1, max_starts=1, pilot=1, hops=20,
+                                                         hop_heads=1, seed=3, patience=3), **kw)
+    assert sol.objective == pytest.approx(_ripple_minimum(1.2, 1.9), abs=1e-7)
+    assert sol.multistart["hops"][0]["tries"] == 3 and sol.multistart["hops"][0]["accepted"] == 0

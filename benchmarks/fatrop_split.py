@@ -16,8 +16,7 @@ exponent of the per-iteration cost in N is printed per solver and part.
 
 ``--sweep K``: the K-point Gamma sweep in [-1, 1] of ``python benchmarks/suite.py`` (N = 50), each point
 started from the previous point's solution (IPOPT: warm start with multipliers; fatrop:
-primal point, small barrier; the active-set SQP of ocp.sqp: primal point and multipliers, the
-first point by IPOPT), iterations per point, and per point the active-set change from
+primal point, small barrier), iterations per point, and per point the active-set change from
 the previous point's optimum (bounded variables that moved between at-lower, inside and
 at-upper) with the mean iterations of the points that changed it little and much. ``--sqp``: the same warm-started
 points with CasADi's sqpmethod and the hpipm QP solver on the stage layout.
@@ -122,9 +121,9 @@ def sweep(points, sqp=False):
     gammas = np.linspace(-1.0, 1.0, points)
     print(f"\nGamma sweep, {points} points in [-1, 1], transfer-circle ms N=50, 1 RK4 step, "
           "each point from the previous solution:")
-    kinds = list(NLPS) + ["sqp"] + (["sqp-hpipm"] if sqp else [])
+    kinds = list(NLPS) + (["sqp-hpipm"] if sqp else [])
     for kind in kinds:
-        guess, iters, statuses, cpu, objectives, changes, setup = None, [], [], [], [], [], []
+        guess, iters, statuses, cpu, objectives, changes = None, [], [], [], [], []
         for g in gammas:
             built = build(load_problem("transfer-circle").with_overrides({"parameters.Gamma": float(g)}))
             tr = ocp.make_transcription(built.problem, "multiple-shooting", 50, substeps=1, compile=True)
@@ -132,22 +131,19 @@ def sweep(points, sqp=False):
             if kind == "sqp-hpipm":
                 from sqp_hpipm import solve_sqp   # noqa: E402  (benchmarks/sqp_hpipm.py)
                 sol = solve_sqp(tr, start)
-            else:       # the active-set SQP (ocp.solvers.sqp) is for warm starts: IPOPT's cold point
-                sol = tr.solve(start, nlp="ipopt" if kind == "sqp" and guess is None else kind,
-                               verify=False)
+            else:
+                sol = tr.solve(start, nlp=kind, verify=False)
             iters.append(sol.stats["iterations"])
             changes.append(active_changes(tr, guess.w, sol.w) if guess is not None and sol.success
                            else None)
             statuses.append(sol.status)
             objectives.append(sol.objective)
             cpu.append(sol.stats.get("t_proc", {}).get("t_proc_total", np.nan))
-            setup.append(sol.stats.get("t_setup", 0.0))
             guess = from_solution(sol) if sol.success else guess
         warm = iters[1:]
         print(f"  {kind:<10} iterations per warm point: mean {np.mean(warm):.1f}, median {np.median(warm):.1f}, "
               f"max {max(warm)}; cold first point {iters[0]}; solved {statuses.count('solved')}/{points}; "
-              f"CPU {np.nansum(cpu):.2f} s" + (f" (of which {sum(setup):.2f} s building the SQP's "
-                                               "pieces for each new transcription)" if any(setup) else ""))
+              f"CPU {np.nansum(cpu):.2f} s")
         print(f"  {'':<10} per point: {iters}")
         print(f"  {'':<10} objectives: {' '.join(f'{f:.6f}' for f in objectives)}")
         print(f"  {'':<10} active-set changes from the previous optimum: {changes[1:]}")

@@ -2,7 +2,7 @@
 
 Run: python benchmarks/warm_sweep_scan.py [--problem transfer-circle] [--gamma -1:1:21]
      [--intervals 50] [--predictor none tf secant newton] [--ipopt JSON ...]
-     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]] [--trace K] [--oracle] [--eigen] [--nlp ipopt sqp [--sqp-options JSON]] [--full-model]
+     [--sqp QPSOL:CONVEXIFY ... [--sqp-points 1]] [--trace K] [--oracle] [--full-model]
 
 The chain of ``python benchmarks/fatrop_split.py --sweep``: multiple shooting with one RK4 step
 per interval, compiled kernels, the first point solved cold from the problem file's start and
@@ -12,11 +12,6 @@ dictionary, ``{}`` = the defaults). For each predictor and option set it prints 
 iterations per warm point (mean, median, max), the points solved, the sum of the objectives
 (a different sum: another branch was followed) and how the iterations go with the active-set
 change between neighbouring optima (``fatrop_split.active_changes``).
-
-``--nlp sqp``: the warm points solved by the engine's active-set SQP (:mod:`ocp.solvers.sqp`) instead of
-IPOPT (``--ipopt`` options other than ``max_iter`` and ``tol`` do not apply to it), with the
-``--sqp-options`` JSON dictionary (:data:`ocp.solvers.sqp.DEFAULTS`, e.g. ``{"eqp": false}``: the
-convexified QP's steps only).
 
 Predictors of the start of point k + 1 from the solutions at k - 1 and k (the multipliers are
 point k's):
@@ -45,12 +40,7 @@ of both, and the correlation of the iterations with the start's KKT residual on 
 (:func:`start_residual`), the one figure a rule could choose the setting by before solving.
 
 ``--full-model``: each warm point's solution checked on the full momentum-form model
-(``problems.solve.outcome``), its largest deviation printed per point. The chains' points where
-IPOPT took over from a failed SQP are printed with the SQP's reason.
-
-``--eigen``: at each optimum of IPOPT's chain, the eigenvalues of the Hessian of the
-Lagrangian on the dynamics' null space (:func:`ocp.solvers.sqp.reduced_hessian`, the QP's before the
-SQP clips it): how many are negative, and the smallest and largest.
+(``problems.solve.outcome``), its largest deviation printed per point.
 
 ``--trace K``: IPOPT's own iteration log of warm point K (1 = the second grid point) in each
 chain, e.g. its regularization column ``lg(rg)``.
@@ -74,7 +64,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from fatrop_split import active_changes, changes_summary  # noqa: E402
 from fluid_ocp import ocp  # noqa: E402
 from fluid_ocp.ocp.guess import from_solution  # noqa: E402
-from fluid_ocp.ocp.solvers.sqp import kkt_residual, reduced_hessian  # noqa: E402
 from fluid_ocp.problems import load_problem  # noqa: E402
 from fluid_ocp.problems.build import build  # noqa: E402
 
@@ -142,9 +131,26 @@ def newton_predictor(tr, guess):
     return replace(guess, w=np.clip(w + dw, tr.lbw, tr.ubw), lam_x=new_lam_x, lam_g=new_lam_g)
 
 
+def _sign_error(mult, value, lo, hi):
+    """Complementarity: a multiplier > 0 needs value at hi, < 0 at lo (the CasADi convention)."""
+    with np.errstate(invalid="ignore"):
+        up = np.where(mult > 0, np.minimum(mult, np.abs(hi - value)), 0.0)
+        down = np.where(mult < 0, np.minimum(-mult, np.abs(value - lo)), 0.0)
+    err = np.nan_to_num(np.maximum(up, down), nan=0.0, posinf=0.0)
+    return np.where(lo == hi, 0.0, err)
+
+
+def kkt_residual(grad, jac, g, w, lam_g, lam_x, lbw, ubw, lbg, ubg) -> float:
+    """max |grad f + J' lam_g + lam_x|, row and bound violation, complementarity (max-norm)."""
+    parts = [np.abs(grad + jac.T @ lam_g + lam_x),
+             np.maximum(0.0, np.maximum(lbg - g, g - ubg)), np.maximum(0.0, np.maximum(lbw - w, w - ubw)),
+             _sign_error(lam_x, w, lbw, ubw), _sign_error(lam_g, g, lbg, ubg)]
+    return float(max(np.max(v, initial=0.0) for v in parts))
+
+
 def start_residual(tr, guess):
-    """The KKT residual of `tr` at `guess` (:func:`ocp.solvers.sqp.kkt_residual`: stationarity, row and
-    bound violation, complementarity)."""
+    """The KKT residual of `tr` at `guess` (:func:`kkt_residual`: stationarity, row and bound
+    violation, complementarity)."""
     if getattr(tr, "_scan_residual", None) is None:
         nlp = tr.nlp
         tr._scan_residual = ca.Function("residual", [nlp["x"], nlp["p"]], [
@@ -187,19 +193,6 @@ def oracle(trs, cold, gammas):
     return default, fewest
 
 
-def eigen(trs, cold, gammas):
-    """The reduced Hessian's inertia at every optimum of IPOPT's default chain."""
-    guess, sol = from_solution(cold), cold
-    for point, (_, tr) in enumerate(trs):
-        if point:
-            sol = tr.solve(guess, verify=False)
-            guess = from_solution(sol) if sol.success else guess
-        values = np.linalg.eigvalsh(reduced_hessian(tr, sol.w, sol.lam_g))
-        print(f"  Gamma {gammas[point]:+.2f}: {sol.status}, reduced Hessian {values.size} x "
-              f"{values.size}: {int(np.count_nonzero(values < 0))} negative eigenvalues, smallest "
-              f"{values.min():.3g}, largest {values.max():.3g}", flush=True)
-
-
 def predict(kind, tr, guess, before):
     """The start of the next point (`guess`: the last solution, `before`: the one before it)."""
     if kind == "newton":
@@ -221,22 +214,20 @@ def full_model_deviation(built, sol, intervals):
     return record["verification"].get("full_model_max_deviation", float("nan"))
 
 
-def chain(trs, cold, kind, ipopt, trace=None, nlp="ipopt", sqp=None, full_model=False):
+def chain(trs, cold, kind, ipopt, trace=None, full_model=False):
     """The warm chain: per warm point its iterations, objective, status, active-set changes, and
-    notes (the SQP's attempt where IPOPT took over; the full-model deviation)."""
+    notes (the full-model deviation)."""
     guess, before = from_solution(cold), None
     iterations, objectives, statuses, changes, notes = [], [], [], [], []
     for point, (built, tr) in enumerate(trs[1:], start=1):
         loud = point == trace
-        sol = tr.solve(predict(kind, tr, guess, before), verify=False, verbose=loud, nlp=nlp,
-                       ipopt={**ipopt, **({"print_level": 5} if loud else {})}, sqp=sqp)
+        sol = tr.solve(predict(kind, tr, guess, before), verify=False, verbose=loud,
+                       ipopt={**ipopt, **({"print_level": 5} if loud else {})})
         iterations.append(sol.stats["iterations"])
         objectives.append(sol.objective)
         statuses.append(sol.status)
         changes.append(active_changes(tr, guess.w, sol.w) if sol.success else None)
         note = {}
-        if "sqp" in sol.stats:
-            note["sqp"] = f"{sol.stats['sqp']['return_status']} after {sol.stats['sqp']['iterations']}"
         if full_model:
             note["full_model"] = full_model_deviation(built, sol, tr.intervals)
         notes.append(note)
@@ -294,9 +285,6 @@ def report(label, iterations, objectives, statuses, changes, notes, gammas):
           f"solved {statuses.count('solved')}/{len(statuses)}; sum of objectives "
           f"{np.nansum(objectives):.4f}; {changes_summary(changes, iterations)}", flush=True)
     print(f"    per point: {iterations}")
-    for gamma, note in zip(gammas[1:], notes):
-        if "sqp" in note:
-            print(f"    Gamma {gamma:+.2f}: IPOPT took over from the SQP ({note['sqp']} iterations)")
     deviations = [note["full_model"] for note in notes if "full_model" in note]
     if deviations:
         print(f"    full-model deviation per point: {' '.join(f'{d:.2g}' for d in deviations)}")
@@ -308,17 +296,12 @@ def main(argv=None):
     ap.add_argument("--gamma", default="-1:1:21", help="START:STOP:COUNT")
     ap.add_argument("--intervals", type=int, default=50)
     ap.add_argument("--predictor", nargs="+", choices=PREDICTORS, default=["none"])
-    ap.add_argument("--nlp", nargs="+", choices=("ipopt", "sqp"), default=["ipopt"],
-                    help="the warm points' NLP solver (the first point is IPOPT's)")
-    ap.add_argument("--sqp-options", default="{}", help="JSON dictionary of ocp.sqp options")
     ap.add_argument("--ipopt", nargs="+", default=["{}"], help="JSON dictionaries of IPOPT options")
     ap.add_argument("--sqp", nargs="+", default=[], metavar="QPSOL:CONVEXIFY")
     ap.add_argument("--sqp-points", type=int, default=1)
     ap.add_argument("--trace", type=int, default=None, metavar="K")
     ap.add_argument("--full-model", action="store_true",
                     help="check every warm point's solution on the full momentum-form model")
-    ap.add_argument("--eigen", action="store_true",
-                    help="the reduced Hessian's eigenvalues at IPOPT's optima")
     ap.add_argument("--oracle", action="store_true",
                     help="the fewest iterations over a grid of warm-start settings per point")
     args = ap.parse_args(argv)
@@ -331,22 +314,15 @@ def main(argv=None):
     if args.oracle:
         oracle(trs, cold, gammas)
         return
-    if args.eigen:
-        eigen(trs, cold, gammas)
-        return
     for spec in args.sqp:
         qpsol, _, convexify = spec.partition(":")
         sqp_points(trs, cold, qpsol, convexify or "regularize", args.sqp_points)
     if args.sqp:
         return
-    for nlp in args.nlp:
-        for kind in args.predictor:
-            for options in args.ipopt:
-                report(f"{nlp}, predictor {kind}, ipopt {options}" + (
-                    f", sqp {args.sqp_options}" if nlp == "sqp" else ""),
-                    *chain(trs, cold, kind, json.loads(options), args.trace, nlp,
-                           json.loads(args.sqp_options) if nlp == "sqp" else None, args.full_model),
-                    gammas)
+    for kind in args.predictor:
+        for options in args.ipopt:
+            report(f"predictor {kind}, ipopt {options}",
+                   *chain(trs, cold, kind, json.loads(options), args.trace, args.full_model), gammas)
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ def solve(problem, method: str = "multiple-shooting", intervals=50, degree: int 
           derivatives: str = "structured", compile: Optional[bool] = None,
           threads: int = 1, refine_switches: Optional[float] = None, nlp: str = "ipopt",
           fatrop: Optional[dict] = None, retries: int = 3, scaling: bool = False,
-          retry_seconds: Optional[float] = None, sqp: Optional[dict] = None) -> Solution:
+          retry_seconds: Optional[float] = None) -> Solution:
     """Transcribe and solve an OCP.
 
     Parameters
@@ -73,11 +73,9 @@ def solve(problem, method: str = "multiple-shooting", intervals=50, degree: int 
     derivatives, compile, threads
         How derivatives are formed and evaluated (see
         :class:`~ocp.transcriptions.base.Transcription`).
-    nlp : {"ipopt", "fatrop", "sqp"}
+    nlp : {"ipopt", "fatrop"}
         The NLP solver (see :meth:`ocp.transcriptions.base.Transcription.solve`); `fatrop` holds
-        fatrop's own options. "sqp" (:mod:`ocp.solvers.sqp`) is a local method for warm starts
-        with multipliers; without globalization, a cold start may end in a failed status;
-        `sqp` holds its own options.
+        fatrop's own options.
     scaling : bool
         Scale variables and defect rows automatically (:mod:`ocp.derivatives.scaling`; IPOPT only).
     retries : int
@@ -97,7 +95,7 @@ def solve(problem, method: str = "multiple-shooting", intervals=50, degree: int 
                    check_points=check_points, expand=expand, ipopt=ipopt,
                    verbose=verbose, max_seconds=max_seconds, verify=verify,
                    derivatives=derivatives, compile=compile, threads=threads, nlp=nlp,
-                   fatrop=fatrop, scaling=scaling, sqp=sqp)
+                   fatrop=fatrop, scaling=scaling)
     if starts > 1 or (methods is not None and len(methods) > 1):
         return multistart(problem, starts, seed, methods or (method,), intervals, guess,
                           refine=refine, tol=tol, max_passes=max_passes,

@@ -19,8 +19,7 @@ from fluid_ocp.models.parameters import NAMES, ParameterError, Parameters, named
 
 KINDS = ("transfer", "hold", "hold-longest")
 METHODS = ("multiple-shooting", "collocation")
-# solver.nlp: ocp.transcriptions.base.NLP_SOLVERS but "sqp", a local method for starts with multipliers
-# (Python API), which a problem file cannot give
+# solver.nlp: ocp.transcriptions.base.NLP_SOLVERS
 NLP_SOLVERS = ("ipopt", "fatrop")
 SCHEMES = ("legendre", "radau")
 

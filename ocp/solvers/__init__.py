@@ -1,2 +1,2 @@
-"""NLP solvers behind the transcriptions: fatrop (:mod:`.fatrop`) and the active-set SQP
-(:mod:`.sqp`); IPOPT is called from :meth:`~..transcriptions.base.Transcription.solve`."""
+"""NLP solvers behind the transcriptions: fatrop (:mod:`.fatrop`); IPOPT is called from
+:meth:`~..transcriptions.base.Transcription.solve`."""

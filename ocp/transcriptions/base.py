@@ -37,7 +37,6 @@ from ..layout import Layout
 from ..mesh import Mesh
 from ..solution import Solution, map_status, status_message
 from ..solvers import fatrop as fatrop_backend
-from ..solvers import sqp as sqp_backend
 from ..verify import verify as verify_solution
 
 __all__ = ["Transcription", "DERIVATIVES", "NLP_SOLVERS", "default_compile", "compile_setting"]
@@ -45,10 +44,9 @@ __all__ = ["Transcription", "DERIVATIVES", "NLP_SOLVERS", "default_compile", "co
 #: How IPOPT's derivatives are formed: from the interval's own derivatives ("structured",
 #: see :mod:`ocp.derivatives.structured`) or by CasADi's AD of the whole NLP ("casadi").
 DERIVATIVES = ("structured", "casadi")
-#: NLP solvers of :meth:`Transcription.solve`: IPOPT on the engine's layout, fatrop on the
-#: same NLP laid out stage by stage (:mod:`ocp.solvers.fatrop`), or the condensed active-set SQP for
-#: warm starts (:mod:`ocp.solvers.sqp`).
-NLP_SOLVERS = ("ipopt", "fatrop", "sqp")
+#: NLP solvers of :meth:`Transcription.solve`: IPOPT on the engine's layout, or fatrop on the
+#: same NLP laid out stage by stage (:mod:`ocp.solvers.fatrop`).
+NLP_SOLVERS = ("ipopt", "fatrop")
 
 
 def compile_setting() -> Optional[bool]:
@@ -370,8 +368,8 @@ class Transcription:
     def solve(self, guess: Optional[Guess] = None, ipopt: Optional[dict] = None,
               verbose: bool = False, max_seconds: Optional[float] = None,
               verify: bool = True, nlp: str = "ipopt", fatrop: Optional[dict] = None,
-              scaling: bool = False, sqp: Optional[dict] = None) -> Solution:
-        """Solve the NLP with IPOPT (default), fatrop or the active-set SQP.
+              scaling: bool = False) -> Solution:
+        """Solve the NLP with IPOPT (default) or fatrop.
 
         Parameters
         ----------
@@ -386,20 +384,13 @@ class Transcription:
             Wall-time limit (IPOPT ``max_wall_time``).
         verify : bool
             Re-simulate the solution independently (:func:`ocp.verify.verify`).
-        nlp : {"ipopt", "fatrop", "sqp"}
+        nlp : {"ipopt", "fatrop"}
             The NLP solver (:data:`NLP_SOLVERS`); "fatrop" solves the same NLP laid out
             stage by stage (:mod:`ocp.solvers.fatrop`), translating the `ipopt` options it shares
-            (``max_iter``, ``tol``, ...); "sqp" is the condensed active-set SQP for warm
-            starts (:mod:`ocp.solvers.sqp`: a local method, few iterations from a neighbour's
-            optimum with its multipliers), taking ``max_iter`` and ``tol`` from `ipopt`.
+            (``max_iter``, ``tol``, ...).
         fatrop : dict, optional
             fatrop's own options, passed through (with ``nlp="fatrop"``). fatrop has no
-            time limit: `max_seconds` applies to IPOPT and the SQP only.
-        sqp : dict, optional
-            The SQP's own options (with ``nlp="sqp"``, :data:`ocp.solvers.sqp.DEFAULTS`). When the
-            SQP fails and ``fallback`` is on (the default), IPOPT solves from the same start:
-            its solution is returned, ``stats["sqp"]`` records the SQP's attempt, and
-            ``stats["iterations"]`` and ``stats["t_solve"]`` count both.
+            time limit: `max_seconds` applies to IPOPT only.
         scaling : bool
             Scale variables and defect rows from the bounds and the initial point
             (:mod:`ocp.derivatives.scaling`; IPOPT only); the solution is returned unscaled.
@@ -413,25 +404,8 @@ class Transcription:
             raise ValueError(f"nlp must be one of {NLP_SOLVERS}, got {nlp!r}")
         if nlp == "fatrop" and (self.n_controls != 1 or scaling):
             raise ValueError("nlp='fatrop' takes piecewise-constant controls and no scaling")
-        if nlp == "sqp" and scaling:
-            raise ValueError("nlp='sqp' takes no scaling")
         w0, lam_x0, lam_g0 = self.initial_point(guess)
-        if nlp == "sqp":                    # the condensed active-set SQP: ocp.sqp
-            result, stats, seconds = sqp_backend.solve(self, w0, lam_x0, lam_g0, ipopt, sqp,
-                                                       verbose, max_seconds)
-            first = self._make_solution(result, stats, w0, seconds)
-            first.stats.update({k: stats[k] for k in sqp_backend.COUNTS if k in stats})
-            if first.success or not sqp_backend.options(ipopt, sqp)["fallback"]:
-                return self._finish(first, verify)
-            # a local method that failed: IPOPT from the same start, both counted
-            left = None if max_seconds is None else max(max_seconds - seconds, 0.0)
-            sol = self.solve(guess, ipopt, verbose, left, verify)
-            sol.stats["sqp"] = {"status": first.status, "return_status": first.return_status,
-                                "iterations": first.stats["iterations"], "t_solve": first.stats["t_solve"]}
-            sol.stats["iterations"] += first.stats["iterations"]
-            sol.stats["t_solve"] += first.stats["t_solve"]
-            return sol
-        if nlp == "fatrop":                 # the stage-wise layout and its maps: ocp.fatrop
+        if nlp == "fatrop":                 # the stage-wise layout and its maps: ocp.solvers.fatrop
             result, stats, seconds = fatrop_backend.solve(self, w0, lam_x0, lam_g0, ipopt, fatrop,
                                                           verbose, max_seconds)
             return self._finish(self._make_solution(result, stats, w0, seconds), verify)

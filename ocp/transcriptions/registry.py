@@ -18,7 +18,7 @@ TRANSCRIPTIONS: Dict[str, Type[Transcription]] = {
 }
 
 #: Options of :meth:`Transcription.solve`.
-SOLVE_OPTIONS = ("ipopt", "verbose", "max_seconds", "verify", "nlp", "fatrop", "scaling", "sqp")
+SOLVE_OPTIONS = ("ipopt", "verbose", "max_seconds", "verify", "nlp", "fatrop", "scaling")
 #: Options accepted by at least one transcription constructor.
 TRANSCRIPTION_OPTIONS = ("degree", "scheme", "controls", "substeps", "check_points", "expand",
                          "derivatives", "compile", "threads")

@@ -9,6 +9,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from .integrators import integrate
 from .parameters import Parameters
 
 STATE = ("P1", "P2", "P3", "x", "y", "alpha")
@@ -125,7 +126,5 @@ def simulate(p: Parameters, state0, t_eval, inputs, rtol: float = 1e-11, atol: f
 
     Returns (t, states) with states of shape (len(t), 6). SciPy DOP853, dense in t_eval.
     """
-    from .simulate import integrate
-
     f = rhs(p)
     return integrate(lambda t, x: f(x, inputs(t)), state0, t_eval, rtol=rtol, atol=atol)

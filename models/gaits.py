@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .simulate import integrate_piecewise
+from .integrators import integrate_piecewise
 
 __all__ = ["Gait", "NetMotion", "net_motion", "mirror", "mirror_sign", "library"]
 

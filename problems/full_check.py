@@ -12,7 +12,7 @@ import numpy as np
 from fluid_ocp.models import full
 from fluid_ocp.models.parameters import Parameters
 from fluid_ocp.models.reduced import STATE
-from fluid_ocp.models.simulate import integrate_piecewise
+from fluid_ocp.models.integrators import integrate_piecewise
 from fluid_ocp.ocp.numeric import numeric
 
 

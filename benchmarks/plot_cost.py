@@ -27,7 +27,7 @@ def main() -> None:
     imports = [float(subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
                                     check=True).stdout) for _ in range(3)]
     from fluid_ocp.cli import plots
-    from fluid_ocp.cli.results import load_result
+    from fluid_ocp.problems.store import load_result
 
     solution, traj, ctrl = load_result(args.folder)
     cpu, wall = [], []

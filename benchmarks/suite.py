@@ -39,7 +39,7 @@ import opti_baseline  # noqa: E402
 import rockit_baseline  # noqa: E402
 
 from fluid_ocp import ocp  # noqa: E402
-from fluid_ocp.cli.results import write_json_atomic  # noqa: E402
+from fluid_ocp.problems.store import write_json_atomic  # noqa: E402
 from fluid_ocp.ocp.derivatives import codegen  # noqa: E402
 from fluid_ocp.ocp.guess import from_solution, linear_guess  # noqa: E402
 from fluid_ocp.problems import load_problem  # noqa: E402

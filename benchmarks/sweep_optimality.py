@@ -2,7 +2,7 @@
 
 The benchmark (issue 12, the sweep part of deliverable 6; a script, not a timed test):
 
-1. runs the default sweep (``cli.sweep.run_sweep`` with the problem file's solver settings,
+1. runs the default sweep (``problems.sweep.run_sweep`` with the problem file's solver settings,
    as ``ocp sweep NAME --gamma RANGE`` does) into a temporary folder;
 2. solves every point cold with ``--cold-starts`` starts (16 by default);
 3. reads the stored reference (a per-point multistart with many starts, made once with
@@ -80,13 +80,13 @@ def make_reference(opts, gammas):
 
 
 def benchmark(opts, gammas) -> int:
-    from fluid_ocp.cli.sweep import run_sweep
+    from fluid_ocp.problems.sweep import run_sweep
     from fluid_ocp import problems
     path = reference_path(opts.problem)
     spec = problems.load_problem(opts.problem)
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as out:
-        rows = run_sweep(spec, gammas, Path(out), jobs=opts.jobs, progress=False,
+        rows = run_sweep(spec, gammas, Path(out), jobs=opts.jobs,
                          solve_kwargs={"compile": opts.compile})
     t_sweep = time.perf_counter() - t0
     t0 = time.perf_counter()
@@ -133,7 +133,7 @@ def main(argv=None) -> int:
     parser.add_argument("--jobs", type=int, default=1, help="processes (default 1)")
     parser.add_argument("--compile", action="store_true", help="compiled kernels (same optimum)")
     opts = parser.parse_args(argv)
-    from fluid_ocp.cli.sweep import parse_range
+    from fluid_ocp.problems.sweep import parse_range
 
     gammas = parse_range(opts.gamma)
     if opts.make_reference:

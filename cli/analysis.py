@@ -3,7 +3,7 @@ optimizer's, the paper's figures, and a map of holding times around the rest cir
 
 Only argument handling and file writing live here; the physics is in problems.compare,
 problems.figures and problems.holdmap, the drawing in cli.analysis_plots. Every folder is
-assembled under a temporary name and renamed into place (cli.results.staged_folder).
+assembled under a temporary name and renamed into place (problems.store.staged_folder).
 Exit codes: 0 ok, 1 a solve failed (the folder is still written, with its status), 2 bad input.
 """
 from __future__ import annotations
@@ -13,8 +13,8 @@ import io
 import math
 from pathlib import Path
 
-from .results import (check_destination, csv_text, staged_folder, versions, write_json_atomic,
-                      write_text_atomic)
+from fluid_ocp.problems.store import (check_destination, csv_text, staged_folder, versions,
+                                     write_json_atomic, write_text_atomic)
 
 EXIT_OK, EXIT_FAILED = 0, 1
 
@@ -27,7 +27,7 @@ def _common(p, problem: bool = True):
         p.add_argument("--intervals", type=int, help="number of intervals N of each solve")
         p.add_argument("--max-iter", type=int, help="IPOPT iteration limit")
         p.add_argument("--max-seconds", type=float, help="wall-time limit of each IPOPT run")
-        from .main import add_compile_flag, add_quiet_flag
+        from .args import add_compile_flag, add_quiet_flag
 
         add_compile_flag(p)
         add_quiet_flag(p)
@@ -82,7 +82,7 @@ def add_parsers(sub) -> dict:
 
 def _spec(args):
     """The problem with --set/--gamma applied; the solver flags checked by its schema."""
-    from .main import check_flags, load_spec
+    from .args import check_flags, load_spec
 
     spec = load_spec(args)
     check_flags(spec, args)
@@ -91,7 +91,7 @@ def _spec(args):
 
 def _check(args):
     """The flags of these commands that no problem file has."""
-    from .main import InputError
+    from .args import InputError
 
     grid = getattr(args, "grid", None)
     if grid is not None and not 1 <= grid <= 50:
@@ -113,14 +113,15 @@ def write_comparison(out: Path, comparison, plot: bool = True) -> dict:
     """The compare folder: comparison.json, analytic*.csv, optimal_polar.csv, plots, optimal/."""
     from fluid_ocp.problems.compare import ANALYTIC_COLUMNS, OPTIMAL_POLAR_COLUMNS
 
-    from . import analysis_plots
-    from .store import write_outcome
+    from fluid_ocp.problems.store import write_outcome
+
+    from . import analysis_plots, plots
 
     record = {**comparison.record, "versions": versions()}
     record["caption"] = analysis_plots.compare_caption(record, analysis_plots.constant_panels(
         comparison.analytic_table, comparison.optimal_polar, comparison.matched_table, comparison.best_table))
     with staged_folder(out, "compare") as tmp:
-        write_outcome(tmp / "optimal", comparison.optimal, plot=plot)
+        write_outcome(tmp / "optimal", comparison.optimal, draw=plots.plot_result if plot else None)
         write_json_atomic(tmp / "comparison.json", record)
         write_text_atomic(tmp / "analytic.csv", csv_text(ANALYTIC_COLUMNS, comparison.analytic_table))
         write_text_atomic(tmp / "optimal_polar.csv", csv_text(OPTIMAL_POLAR_COLUMNS, comparison.optimal_polar))
@@ -141,7 +142,7 @@ def run_compare(args) -> int:
     spec = _spec(args)
     out = args.out or Path("results") / f"{spec.name}-compare"
     check_destination(out, "compare")
-    from .main import solving
+    from .args import solving
     solving()
     from .progress import Progress
 
@@ -168,7 +169,7 @@ def run_figures(args) -> int:
     from fluid_ocp.problems.figures import NAMES, figure
 
     from . import analysis_plots
-    from .main import InputError
+    from .args import InputError
 
     names = NAMES if not args.only else tuple(n.strip() for n in args.only.split(",") if n.strip())
     unknown = [n for n in names if n not in NAMES]
@@ -222,7 +223,7 @@ def run_holdmap(args) -> int:
     spec = _spec(args)
     out = args.out or Path("results") / f"{spec.name}-holdmap"
     check_destination(out, "holdmap")
-    from .main import solving
+    from .args import solving
     solving()
     kw = _solve_kwargs(args)
     kw.setdefault("intervals", DEFAULT_INTERVALS)

@@ -14,12 +14,11 @@ from pathlib import Path
 
 from fluid_ocp.problems.status import VERIFY_TOLERANCE
 
+from .args import (_STAGE, FLAG_KEYS, InputError, add_compile_flag, add_quiet_flag,  # noqa: F401
+                   check_flags, load_spec, solving)
+
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 EXTRA_COMMANDS = {}   # filled by the modules that add their own sub-commands
-
-
-class InputError(Exception):
-    """Bad input from the command line; reported as one line with exit code 2."""
 
 
 class _Version(argparse.Action):
@@ -33,15 +32,6 @@ class _Version(argparse.Action):
 
         print(f"ocp (fluid-ocp) {package_version()}")
         parser.exit()
-
-
-_STAGE = {"solving": False}
-
-
-def solving() -> None:
-    """Mark that a command starts to solve: from here an unexpected exception is an internal
-    error (exit 3), never "bad input" (exit 2), since the input was checked before."""
-    _STAGE["solving"] = True
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -128,62 +118,6 @@ def _problem_args(p: argparse.ArgumentParser, gamma: bool = True):
     add_quiet_flag(p)
 
 
-def add_quiet_flag(p: argparse.ArgumentParser):
-    from .progress import add_quiet_flag as add
-
-    add(p)
-
-
-def add_compile_flag(p: argparse.ArgumentParser):
-    p.add_argument("--compile", action=argparse.BooleanOptionalAction, default=None,
-                   help="compile the interval kernels to C, cached on disk (a one-time cost of "
-                   "up to ~20 s per model and discretization, then 3-10x faster solves; default: "
-                   "$OCP_COMPILE, else off; a transfer's multistart search compiles unless --no-compile "
-                   "or OCP_COMPILE=0)")
-
-
-def load_spec(args):
-    """The validated spec with --set and --gamma applied (raises ProblemError)."""
-    from fluid_ocp.problems import ProblemError, load_problem, parse_value
-
-    spec = load_problem(args.problem)
-    overrides = {}
-    for item in args.set:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise ProblemError("--set", item, "expected KEY=VALUE, e.g. bounds.sdot_max=2")
-        overrides[key.strip()] = parse_value(value.strip())
-    if getattr(args, "gamma", None) is not None and not isinstance(args.gamma, str):
-        overrides["parameters.Gamma"] = args.gamma
-    return spec.with_overrides(overrides) if overrides else spec
-
-
-#: Solver flags and the problem-file keys whose schema (problems/spec.py) validates them.
-FLAG_KEYS = {"intervals": "solver.intervals", "degree": "solver.degree",
-             "starts": "solver.starts", "max_iter": "solver.max_iter", "budget": "solver.budget"}
-
-
-def check_flags(spec, args) -> None:
-    """Validate the solver flags with the problem schema (one set of ranges), naming the flag."""
-    from fluid_ocp.problems import ProblemError
-
-    given = {key: getattr(args, attr) for attr, key in FLAG_KEYS.items()
-             if getattr(args, attr, None) is not None}
-    try:
-        spec.with_overrides(given)
-    except ProblemError as exc:
-        flags = {key: attr for attr, key in FLAG_KEYS.items()}
-        if exc.key not in flags:
-            raise
-        raise InputError(f"--{flags[exc.key].replace('_', '-')}: {exc.reason}") from None
-    jobs = getattr(args, "jobs", None)
-    if args.command == "solve" and jobs is not None and not 1 <= jobs <= 256:
-        raise InputError(f"--jobs: must be in [1, 256], got {jobs}")
-    seconds = getattr(args, "max_seconds", None)
-    if seconds is not None and not (math.isfinite(seconds) and seconds > 0):
-        raise InputError(f"--max-seconds: must be > 0, got {seconds}")
-
-
 def _solve_kwargs(args) -> dict:
     return dict(method=args.method, intervals=args.intervals, degree=args.degree,
                 starts=args.starts, refine=args.refine, max_seconds=args.max_seconds,
@@ -201,9 +135,9 @@ def cmd_list(args) -> int:
 
 def cmd_solve(args) -> int:
     from fluid_ocp.problems.solve import solve
+    from fluid_ocp.problems.store import check_destination, write_outcome
 
-    from .results import check_destination
-    from .store import write_outcome
+    from . import plots
 
     spec = load_spec(args)
     check_flags(spec, args)
@@ -216,7 +150,7 @@ def cmd_solve(args) -> int:
     runs = starts * (2 if (args.method or spec.solver["method"]) == "both" else 1)
     with Progress(f"{spec.name} starts", runs, quiet=args.quiet, unit="run") as bar:
         result = solve(spec, progress=bar, **_solve_kwargs(args), budget=args.budget, jobs=args.jobs)
-    write_outcome(out, result, plot=args.plots)
+    write_outcome(out, result, draw=plots.plot_result if args.plots else None)
     r = result.record
     status = r["status"] if r["success"] else f"{r['status']} ({r.get('message') or r.get('return_status')})"
     print(f"{spec.name}: {status}  objective {r['objective']:.8g}  T {r['final_time']:.6g}  "
@@ -249,8 +183,10 @@ def how_sure(ms: dict) -> str:
 
 
 def cmd_sweep(args) -> int:
-    from .results import check_destination
-    from .sweep import check_size, parse_axis, parse_range, run_sweep
+    from fluid_ocp.problems.store import check_destination
+    from fluid_ocp.problems.sweep import check_size, parse_axis, parse_range, run_sweep
+
+    from .sweep import SweepProgress, drawer
 
     if args.jobs < 1 or args.chains < 1:
         raise InputError("--jobs and --chains: must be >= 1")
@@ -280,15 +216,16 @@ def cmd_sweep(args) -> int:
                                   # --budget is given (a wall-clock budget depends on the machine)
                                   "budget": 0.0 if args.budget is None else args.budget},
                      scheduler=args.scheduler,     # sweep --jobs runs chains in processes
-                     progress=not args.quiet)
+                     progress=SweepProgress(spec.name, enabled=not args.quiet),
+                     draw=drawer(spec.name))
     failed = [r for r in rows if not r["success"]]
     print(f"{spec.name}: {len(rows) - len(failed)}/{len(rows)} points solved; wrote {out}/sweep.csv")
     return EXIT_OK if not failed else EXIT_FAILED
 
 
 def cmd_verify(args) -> int:
-    from .results import SavedFileError
-    from .store import verdict, verify_folder
+    from fluid_ocp.problems.recheck import verdict
+    from fluid_ocp.problems.store import SavedFileError, verify_folder
 
     if not (math.isfinite(args.tol) and args.tol >= 0):
         raise InputError(f"--tol: must be a finite number >= 0, got {args.tol}")
@@ -314,7 +251,7 @@ def cmd_verify(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from .store import replot
+    from .plots import replot
 
     for folder in _result_folders(args.dir, sweep_itself=True):
         replot(folder)
@@ -359,7 +296,7 @@ def main(argv=None) -> int:
     args = _parser().parse_args(_attach_negative_values(argv))
     from fluid_ocp.problems import ProblemError
 
-    from .results import OutputError, SavedFileError
+    from fluid_ocp.problems.store import OutputError, SavedFileError
 
     _STAGE["solving"] = False
     try:

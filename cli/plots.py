@@ -163,8 +163,24 @@ def plot_sweep(folder: Path, rows: list[dict], name: str, key: str = "gamma", br
 def plot_result(folder: Path, solution: dict, traj: dict, controls: dict):
     """Path and time plots of a result folder (costates.csv, when present, for the switching
     functions)."""
-    from .results import read_csv
+    from fluid_ocp.problems.store import read_csv
 
     plot_path(folder, solution, traj)
     path = Path(folder) / "costates.csv"     # absent in folders written before it existed
     plot_time(folder, solution, traj, controls, read_csv(path) if path.is_file() else None)
+
+
+def replot(folder: Path):
+    """Redraw the plots of a result folder, or the plot of a sweep folder."""
+    from fluid_ocp.problems.store import load_result
+    from fluid_ocp.problems.sweep import axis_columns, read_sweep
+
+    folder = Path(folder)
+    if (folder / "sweep.csv").is_file() and not (folder / "solution.json").is_file():
+        rows = read_sweep(folder / "sweep.csv")
+        keys = axis_columns(rows[0]) if rows else []
+        if len(keys) == 1:
+            plot_sweep(folder, rows, folder.name, keys[0],
+                       branches=[k for k in rows[0] if k.startswith("objective_")])
+        return
+    plot_result(folder, *load_result(folder, finite=False))   # a failed solve may hold NaN

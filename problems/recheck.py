@@ -117,3 +117,20 @@ def saved_guess(record: dict, traj, ctrl):
         return U[k]
 
     return Guess(state, control, tf)
+
+
+def verdict(report: dict, tol: float) -> list[str]:
+    """What fails in a verification report at tolerance ``tol`` (empty: it passes).
+
+    Fails closed: a NaN deviation or distance fails, whatever ``tol``.
+    """
+    problems = []
+    dev = report["deviation"]
+    if not (np.isfinite(dev) and dev <= tol):
+        problems.append(f"full-model deviation {dev:.3e} above --tol {tol:g}")
+    if not np.isfinite(report["goal"]):
+        problems.append(f"{report['goal_label']} is {report['goal']}")
+    elif report["goal_limit"] is not None and report["goal"] > report["goal_limit"] + tol:
+        problems.append(f"{report['goal_label']} {report['goal']:.3e} above the target tolerance "
+                        f"{report['goal_limit']:g} + --tol {tol:g}")
+    return problems

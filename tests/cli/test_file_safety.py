@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from fluid_ocp.cli.main import main
-from fluid_ocp.cli.results import MARKER, staged_folder
+from fluid_ocp.problems.store import MARKER, staged_folder
 
 # a grid whose answer passes the full-model check (4 RK4 steps per interval at N = 8 miss it:
 # 2.2e-5 > 1e-5, an honest "unverified" with exit 1, which is not what these tests are about)
@@ -73,7 +73,7 @@ def test_result_files_follow_the_umask(tmp_path):
     old = os.umask(0o022)
     try:
         with staged_folder(tmp_path / "R") as tmp:
-            from fluid_ocp.cli.results import write_text_atomic
+            from fluid_ocp.problems.store import write_text_atomic
             write_text_atomic(tmp / "a.csv", "x\n")
     finally:
         os.umask(old)

@@ -12,9 +12,8 @@ import numpy as np
 import pytest
 
 from fluid_ocp.cli.main import main
-from fluid_ocp.cli.results import load_result
-from fluid_ocp.cli.store import verdict, verify_folder
-from fluid_ocp.problems.recheck import saved_guess
+from fluid_ocp.problems.recheck import saved_guess, verdict
+from fluid_ocp.problems.store import load_result, verify_folder
 from fluid_ocp.problems.status import VERIFY_TOLERANCE
 
 ARGS = ["--gamma", "0.9:1:2", "--intervals", "20", "--starts", "2", "--budget", "0.001", "--quiet"]

@@ -9,7 +9,7 @@ import time
 import pytest
 
 from fluid_ocp import problems
-from fluid_ocp.cli.sweep import run_sweep
+from fluid_ocp.problems.sweep import run_sweep
 
 GAMMAS = [0.0, 0.1, 0.2, 0.3]
 SETTINGS = dict(intervals=16, starts=1)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from fluid_ocp import problems
-from fluid_ocp.cli.store import verify_folder, write_outcome
+from fluid_ocp.problems.store import verify_folder, write_outcome
 from fluid_ocp.problems.solve import solve
 
 NAMED = sorted(problems.names())
@@ -30,7 +30,7 @@ def solved(tmp_path_factory):
             # transfers: the linear guess plus one gait (the Gamma = 0 problem needs the gait)
             outcome = solve(spec, intervals=30, starts=2 if spec.kind == "transfer" else 1,
                             budget=1e-3, jobs=1)      # exactly two starts, in this process
-            write_outcome(root / name, outcome, plot=False)
+            write_outcome(root / name, outcome)
             cache[name] = (spec, outcome, root / name)
         return cache[name]
     return get

@@ -1,4 +1,5 @@
-"""The results contract: solution.json, trajectory.csv, controls.csv, written atomically.
+"""The results store: result folders (solution.json, trajectory.csv, controls.csv, costates.csv;
+the layout is in results/README.md), written atomically and read back checked.
 
 A result folder is assembled under a temporary name beside its destination and renamed into
 place at the end, so an interrupted run leaves either a complete folder or none.
@@ -24,10 +25,10 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from fluid_ocp.ocp.solution import jsonable  # noqa: F401  (re-exported for the writers)
+from fluid_ocp.ocp.solution import jsonable
 
-# the tables' schema belongs to the layer that fills them (problems.tables); re-exported here
-from fluid_ocp.problems.tables import CONTROL_COLUMNS, COSTATE_COLUMNS, TRAJECTORY_COLUMNS  # noqa: E402,F401
+from .recheck import RecordError, recheck
+from .tables import CONTROL_COLUMNS, COSTATE_COLUMNS, TRAJECTORY_COLUMNS  # noqa: F401
 
 
 def versions() -> dict:
@@ -216,7 +217,7 @@ def load_result(folder: Path, finite: bool = True) -> tuple[dict, dict, dict]:
     time, the trajectory ``TRAJECTORY_SAMPLES`` rows per interval plus the last one, and (with
     ``finite``) every number finite. Raises :class:`SavedFileError` naming the file.
     """
-    from fluid_ocp.problems.solve import TRAJECTORY_SAMPLES
+    from .solve import TRAJECTORY_SAMPLES
 
     folder = Path(folder)
     solution = read_json(folder / "solution.json")
@@ -238,3 +239,107 @@ def load_result(folder: Path, finite: bool = True) -> tuple[dict, dict, dict]:
             raise SavedFileError(f"{folder / 'controls.csv'}: the intervals do not run contiguously "
                                  f"from 0 to the final time {tf} of solution.json")
     return solution, traj, ctrl
+
+
+def write_outcome(folder: Path, outcome, draw=None) -> dict:
+    """The complete result folder of one solve (a :class:`problems.solve.Outcome`), renamed
+    into place at the end; returns its record.
+
+    ``draw(folder, solution, trajectory, controls)``, when given, draws the plots into the
+    folder before the rename (the command line's ``cli.plots.plot_result``).
+    """
+    record = {**outcome.record, "versions": versions()}
+    with staged_folder(folder) as tmp:
+        write_json_atomic(tmp / "solution.json", record)
+        for name, table in (("trajectory", outcome.trajectory), ("controls", outcome.controls),
+                            ("costates", outcome.costates)):
+            if table is not None:
+                write_text_atomic(tmp / f"{name}.csv", csv_text(table.columns, table.rows))
+        if draw is not None:
+            draw(tmp, *load_result(tmp, finite=False))      # a failed solve may hold NaN
+    return record
+
+
+def verify_folder(folder: Path) -> dict:
+    """Re-simulate a saved result in the full model (:func:`problems.recheck.recheck`).
+
+    Raises :class:`SavedFileError` (naming the file) for a missing, truncated or non-finite
+    file. ``goal_limit`` is the target's tolerance (None for holding).
+    """
+    solution, traj, ctrl = load_result(folder)
+    try:
+        return recheck(solution, traj, ctrl)
+    except RecordError as exc:
+        raise SavedFileError(f"{faulty_file(folder, exc)}: {exc}") from None
+
+
+def saved_guess(folder: Path):
+    """A warm start rebuilt from a saved result (:func:`problems.recheck.saved_guess`)."""
+    from .recheck import saved_guess as guess
+
+    try:
+        return guess(*load_result(folder))
+    except RecordError as exc:
+        raise SavedFileError(f"{faulty_file(folder, exc)}: {exc}") from None
+
+
+def faulty_file(folder: Path, exc) -> Path:
+    """The file a :class:`~problems.recheck.RecordError` is about."""
+    return Path(folder) / ("controls.csv" if exc.part == "controls" else "solution.json")
+
+
+def copy_result(source: Path, dest: Path) -> None:
+    """Make ``dest`` a copy of the result folder ``source`` (untouched if it already is one)."""
+    try:
+        if (dest / "solution.json").read_bytes() == (source / "solution.json").read_bytes():
+            load_result(dest)                  # and its other files are intact too
+            return
+    except (OSError, SavedFileError):
+        pass
+    with staged_folder(dest) as tmp:
+        for f in sorted(source.iterdir()):
+            if f.is_file():
+                shutil.copy2(f, tmp / f.name)
+
+
+class FolderStore:
+    """The store a sweep (:mod:`problems.sweep`) reads and writes through: result folders on a
+    filesystem, one per solve. Stateless, so it pickles to worker processes."""
+
+    def check(self, dest: Path, kind: str) -> None:
+        """:func:`check_destination`: refuse a destination the project may not write."""
+        check_destination(dest, kind)
+
+    def open(self, dest: Path, kind: str) -> None:
+        """Create the folder ``dest`` of ``kind`` (checked, marked) and drop the temporaries that
+        killed runs left in it."""
+        check_destination(dest, kind)
+        dest = Path(dest)
+        dest.mkdir(parents=True, exist_ok=True)
+        mark(dest, kind)
+        for stale in [*dest.glob(".*.partial"), *dest.glob("tries/*/.*.partial")]:
+            shutil.rmtree(stale, ignore_errors=True)     # left by a killed run: never used
+
+    def record(self, folder: Path) -> dict:
+        """The solution.json of a result folder (it may be a failed solve's)."""
+        return read_json(Path(folder) / "solution.json")
+
+    def load(self, folder: Path) -> tuple[dict, dict, dict]:
+        """:func:`load_result`: record and tables, checked complete and finite."""
+        return load_result(folder)
+
+    def guess(self, folder: Path):
+        """:func:`saved_guess`: the warm start a saved result gives."""
+        return saved_guess(folder)
+
+    def write(self, folder: Path, outcome) -> dict:
+        """:func:`write_outcome` without plots; the record written."""
+        return write_outcome(folder, outcome)
+
+    def copy(self, source: Path, dest: Path) -> None:
+        """:func:`copy_result`."""
+        copy_result(source, dest)
+
+    def write_text(self, path: Path, text: str) -> None:
+        """:func:`write_text_atomic`."""
+        write_text_atomic(path, text)

@@ -4,7 +4,7 @@ import csv
 import pytest
 
 from fluid_ocp import problems
-from fluid_ocp.cli.sweep import SWEEP_COLUMNS, parse_range, run_sweep
+from fluid_ocp.problems.sweep import SWEEP_COLUMNS, parse_range, run_sweep
 from fluid_ocp.problems.solve import solve
 
 GAMMAS = [-0.2, -0.1, 0.0, 0.1, 0.2]
@@ -31,7 +31,7 @@ def test_sweep_through_gamma_zero_solves_every_point(sweep):
     with open(out / "sweep.csv") as fh:
         table = list(csv.DictReader(fh))
     assert tuple(table[0]) == SWEEP_COLUMNS and len(table) == len(GAMMAS)
-    assert (out / "sweep.png").is_file()
+    assert not list(out.glob("*.png"))          # drawing is the command line's (cli.sweep)
     assert len(list(out.glob("*/solution.json"))) == len(GAMMAS)
 
 
@@ -57,6 +57,7 @@ def test_a_range_from_a_negative_gamma_is_taken_on_the_command_line(tmp_path):
                  "--set", "solver.substeps=8", "--starts", "1", "--out", str(out)]) == 0
     with open(out / "sweep.csv") as fh:
         assert [float(r["gamma"]) for r in csv.DictReader(fh)] == [-0.2, 0.0]
+    assert (out / "sweep.png").is_file() and (out / "sweep.pdf").is_file()
 
 
 def test_each_point_keeps_the_best_of_its_sources_and_names_it(sweep):
@@ -73,7 +74,7 @@ def test_each_point_keeps_the_best_of_its_sources_and_names_it(sweep):
 
 
 def test_grid_neighbours_are_the_adjacent_points_along_every_axis():
-    from fluid_ocp.cli.sweep import grid_points, neighbours
+    from fluid_ocp.problems.sweep import grid_points, neighbours
 
     axes = [("parameters.Gamma", [0.0, 1.0, 2.0]), ("target.x", [0.1, 0.2])]
     points, sources = grid_points(axes), neighbours(axes)

@@ -67,9 +67,21 @@ def check_flags(spec, args) -> None:
         if exc.key not in flags:
             raise
         raise InputError(f"--{flags[exc.key].replace('_', '-')}: {exc.reason}") from None
-    jobs = getattr(args, "jobs", None)
-    if args.command == "solve" and jobs is not None and not 1 <= jobs <= 256:
-        raise InputError(f"--jobs: must be in [1, 256], got {jobs}")
+    _check_jobs(spec, args)
     seconds = getattr(args, "max_seconds", None)
     if seconds is not None and not (math.isfinite(seconds) and seconds > 0):
         raise InputError(f"--max-seconds: must be > 0, got {seconds}")
+
+
+def _check_jobs(spec, args) -> None:
+    """--jobs (or the problem file's solver.jobs) within the pool's bound, 4 x the cores."""
+    from fluid_ocp.problems import check_jobs
+
+    jobs, what = getattr(args, "jobs", None), "--jobs"
+    if jobs is None and args.command == "solve" and spec.solver["jobs"] is not None:
+        jobs, what = spec.solver["jobs"], f"{spec.source}: solver.jobs"
+    if jobs is not None:
+        try:
+            check_jobs(jobs, what)
+        except ValueError as exc:
+            raise InputError(str(exc)) from None

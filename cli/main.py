@@ -1,15 +1,20 @@
 """The ``ocp`` command line: list, solve, sweep, verify, plot.
 
 Exit codes: 0 solved (or verified), 1 the solve failed or the check did not pass (a result
-is still written, with its status), 2 bad input (nothing written).
+is still written, with its status), 2 bad input (nothing written), 3 an internal error,
+130 interrupted (SIGINT), 143 terminated (SIGTERM).
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import re
+import signal
 import sys
+import threading
+import warnings
 from pathlib import Path
 
 from fluid_ocp.problems.status import VERIFY_TOLERANCE
@@ -18,6 +23,7 @@ from .args import (_STAGE, FLAG_KEYS, InputError, add_compile_flag, add_quiet_fl
                    check_flags, load_spec, solving)
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143          # 128 + SIGINT, 128 + SIGTERM
 EXTRA_COMMANDS = {}   # filled by the modules that add their own sub-commands
 
 
@@ -65,7 +71,8 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--grid", action="append", default=[], metavar="KEY=START:STOP:COUNT",
                        help="a grid axis over any problem key, e.g. Gamma=0:2:11 or target.x=0.2:0.6:5 "
                        "(repeatable: the product grid)")
-    sweep.add_argument("--jobs", type=int, default=1, help="processes (default 1)")
+    sweep.add_argument("--jobs", type=int, default=1,
+                       help="processes (default 1; at most 4 x the cores, never more than a round's solves)")
     sweep.add_argument("--scheduler", metavar="ADDRESS",
                        help="run the solves on a Dask distributed scheduler (extra [dask]); "
                        "--out must be on a filesystem the workers share")
@@ -188,8 +195,8 @@ def cmd_sweep(args) -> int:
 
     from .sweep import SweepProgress, drawer
 
-    if args.jobs < 1 or args.chains < 1:
-        raise InputError("--jobs and --chains: must be >= 1")
+    if args.chains < 1:
+        raise InputError(f"--chains: must be >= 1, got {args.chains}")
     axes = [("parameters.Gamma", parse_range(args.gamma))] if args.gamma else []
     axes += [parse_axis(text) for text in args.grid]
     if not axes:
@@ -293,20 +300,38 @@ def _attach_negative_values(argv: list[str]) -> list[str]:
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    _plain_streams()
     args = _parser().parse_args(_attach_negative_values(argv))
-    from fluid_ocp.problems import ProblemError
-
-    from fluid_ocp.problems.store import OutputError, SavedFileError
+    from fluid_ocp.problems import terminate_on_sigterm
 
     _STAGE["solving"] = False
+    here = threading.current_thread() is threading.main_thread()   # signals are set only there
+    previous = signal.getsignal(signal.SIGTERM) if here else None
+    if here:
+        terminate_on_sigterm()         # SIGTERM raises, so workers and temporaries are cleaned up
+    try:
+        with warnings.catch_warnings():
+            warnings.showwarning = _warning_line(args.command)
+            return _run(args)
+    finally:
+        if here:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _run(args) -> int:
+    """The command, its errors mapped to one line and an exit code."""
+    from fluid_ocp.problems import ProblemError, Terminated
+    from fluid_ocp.problems.store import OutputError, SavedFileError
+
     try:
         return {**COMMANDS, **EXTRA_COMMANDS}[args.command](args)
     except (ProblemError, InputError, OutputError, SavedFileError) as exc:
         print(f"ocp {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
-    except KeyboardInterrupt:
-        print(f"ocp {args.command}: interrupted; finished results are kept", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
+        print(f"ocp {args.command}: {what}; finished results are kept", file=sys.stderr)
+        return EXIT_TERMINATED if isinstance(exc, Terminated) else EXIT_INTERRUPTED
     except BrokenPipeError:           # e.g. `ocp solve ... | head -1`
         sys.stdout = open(os.devnull, "w")
         return EXIT_OK
@@ -325,6 +350,23 @@ def main(argv=None) -> int:
         print(f"ocp {args.command}: internal error: {type(exc).__name__}: {exc} "
               f"(run with --debug for the traceback)", file=sys.stderr)
         return EXIT_INTERNAL
+
+
+def _plain_streams() -> None:
+    """Never fail on printing a name the terminal's encoding cannot show (e.g. a non-ASCII
+    folder under PYTHONIOENCODING=ascii): such characters are printed as escapes."""
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None:
+            with contextlib.suppress(ValueError, OSError):
+                reconfigure(errors="backslashreplace")
+
+
+def _warning_line(command: str):
+    """A ``warnings.showwarning`` that prints one line: ``ocp COMMAND: warning: message``."""
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"ocp {command}: warning: {message}", file=sys.stderr)
+    return show
 
 
 if __name__ == "__main__":

@@ -60,9 +60,19 @@ __all__ = ["ProblemError", "ProblemSpec", "from_dict", "load", "load_problem", "
 
 
 def __getattr__(name):
-    """``__version__`` on first access (the metadata look-up lives in ocp._version)."""
+    """``__version__`` and a few engine names the command line needs (``cli`` imports only this
+    package), on first access: the signals of :mod:`ocp.interrupt` and the bound on worker
+    processes of :mod:`ocp.search.pool`."""
     if name == "__version__":
         from fluid_ocp.ocp._version import package_version
 
         return package_version()
+    if name in ("Terminated", "terminate_on_sigterm"):
+        from fluid_ocp.ocp import interrupt
+
+        return getattr(interrupt, name)
+    if name in ("max_jobs", "check_jobs"):
+        from fluid_ocp.ocp.search import pool
+
+        return getattr(pool, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

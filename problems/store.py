@@ -310,15 +310,17 @@ class FolderStore:
         """:func:`check_destination`: refuse a destination the project may not write."""
         check_destination(dest, kind)
 
-    def open(self, dest: Path, kind: str) -> None:
-        """Create the folder ``dest`` of ``kind`` (checked, marked) and drop the temporaries that
-        killed runs left in it."""
+    @contextlib.contextmanager
+    def open(self, dest: Path, kind: str):
+        """A context: the folder ``dest`` of ``kind`` created (checked, marked), without the
+        temporaries that killed runs left in it."""
         check_destination(dest, kind)
         dest = Path(dest)
         dest.mkdir(parents=True, exist_ok=True)
         mark(dest, kind)
         for stale in [*dest.glob(".*.partial"), *dest.glob("tries/*/.*.partial")]:
             shutil.rmtree(stale, ignore_errors=True)     # left by a killed run: never used
+        yield dest
 
     def record(self, folder: Path) -> dict:
         """The solution.json of a result folder (it may be a failed solve's)."""

@@ -18,7 +18,6 @@ every round.
 from __future__ import annotations
 
 import itertools
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Callable, Protocol
 
@@ -26,6 +25,7 @@ import numpy as np
 
 from fluid_ocp.models.parameters import NAMES
 from fluid_ocp.ocp.search.continuation import MULTISTART, Task, Tracked, Try, track_branches
+from fluid_ocp.ocp.search.pool import Pool, PoolError
 from fluid_ocp.ocp.solution import jsonable
 
 from .spec import ProblemError
@@ -117,8 +117,9 @@ class Store(Protocol):
     def check(self, dest: Path, kind: str) -> None:
         """Raise :class:`problems.store.OutputError` if ``dest`` may not be written."""
 
-    def open(self, dest: Path, kind: str) -> None:
-        """Create (or reuse) the sweep folder ``dest``."""
+    def open(self, dest: Path, kind: str):
+        """A context: the folder ``dest`` created (or reused) and held by this process alone
+        until it ends (a second writer is refused with :class:`problems.store.OutputError`)."""
 
     def record(self, folder: Path) -> dict:
         """A result's record (solution.json), failed or not."""
@@ -235,7 +236,6 @@ def run_sweep(spec, axes, out: Path, jobs: int = 1, chains: int = 1, resume: boo
     if axes and not isinstance(axes[0], tuple):
         axes = [("parameters.Gamma", list(axes))]
     out = Path(out)
-    store.open(out, "sweep")
     points = grid_points(axes)
     solve_kwargs = dict(solve_kwargs or {})
     if solve_kwargs.get("starts") is None:
@@ -251,16 +251,21 @@ def run_sweep(spec, axes, out: Path, jobs: int = 1, chains: int = 1, resume: boo
         write_sweep(out, rows, columns, store)
         return rows
 
-    with _Runner(jobs, scheduler) as runner:
+    store.check(out, "sweep")
+    try:        # the pool first: a scheduler that does not answer leaves nothing on disk
+        pool = Pool(jobs, scheduler=scheduler)
+    except PoolError as exc:
+        raise ProblemError("--scheduler", exc.address, exc.reason) from None
+    with pool, store.open(out, "sweep"):
         def run(tasks: list[Task]) -> list[Try]:
             bar.start(tasks[0].round, len(tasks))
             args = [(spec, points[t.point], t, str(out), resume, solve_kwargs, store) for t in tasks]
-            return runner.map(run_task, args, lambda t: bar.step(points[t.task.point], t))
+            return pool.map(run_task, args, lambda t: bar.step(points[t.task.point], t))
 
         state = track_branches(range(len(points)), neighbours(axes), run, on_round=save)
-    rows = save(None, state)
-    if len(axes) == 1 and draw is not None:
-        draw(out, rows, column(axes[0][0]), [f"objective_{label}" for label in labels])
+        rows = save(None, state)
+        if len(axes) == 1 and draw is not None:
+            draw(out, rows, column(axes[0][0]), [f"objective_{label}" for label in labels])
     bar.done()
     return rows
 
@@ -291,47 +296,6 @@ def _tracked_row(store: Store, out: Path, point: dict, i: int, state: Tracked) -
                spread=state.spread(i), disagree=state.disagree(i),
                **{f"objective_{s}": v for s, v in state.by_source(i).items()})
     return row
-
-
-class _Runner:
-    """Runs the tasks of a round in this process, on a process pool or on a Dask cluster.
-
-    ``map`` returns the results in task order whatever order they finish in.
-    """
-
-    def __init__(self, jobs: int, scheduler: str | None):
-        self.jobs, self.scheduler, self.pool, self.client = jobs, scheduler, None, None
-
-    def __enter__(self):
-        if self.scheduler:
-            from distributed import Client
-            self.client = Client(self.scheduler)
-        elif self.jobs > 1:
-            self.pool = ProcessPoolExecutor(max_workers=self.jobs)
-        return self
-
-    def __exit__(self, *exc):
-        if self.pool:
-            self.pool.shutdown(cancel_futures=True)
-        if self.client:
-            self.client.close()
-
-    def map(self, fn, args: list[tuple], done) -> list:
-        if self.client is None and self.pool is None:
-            results = []
-            for a in args:
-                results.append(fn(*a))
-                done(results[-1])
-            return results
-        if self.client is not None:
-            from distributed import as_completed as finished
-            futures = [self.client.submit(fn, *a, pure=False) for a in args]
-        else:
-            finished = as_completed
-            futures = [self.pool.submit(fn, *a) for a in args]
-        for fut in finished(futures):
-            done(fut.result())
-        return [fut.result() for fut in futures]
 
 
 def write_sweep(out: Path, rows: list[dict], columns=SWEEP_COLUMNS, store: Store = FOLDERS):

@@ -21,11 +21,13 @@ Settings (environment):
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import hashlib
 import os
 import shlex
 import shutil
+import signal
 import subprocess
 import tempfile
 import time
@@ -33,6 +35,8 @@ from pathlib import Path
 from typing import Dict, Optional, Sequence
 
 import casadi as ca
+
+from ..interrupt import die_with_parent
 
 __all__ = ["cache_dir", "compiler", "compile_functions", "forget_loaded", "STATS", "CompileError"]
 
@@ -147,17 +151,41 @@ def _compile(folder: Path, functions: Sequence[ca.Function],
                                             str(target), "-lm"]))
         width = max(1, os.cpu_count() or 1)
         running = []
-        for job in jobs:
-            while len(running) >= width:
-                _wait(running.pop(0))
-            running.append((job, subprocess.Popen(job[2], stdout=subprocess.PIPE,
-                                                  stderr=subprocess.PIPE, text=True)))
-        for item in running:
-            _wait(item)
+        try:
+            for job in jobs:
+                while len(running) >= width:
+                    _wait(running[0])
+                    running.pop(0)
+                try:
+                    running.append((job, subprocess.Popen(job[2], stdout=subprocess.PIPE,
+                                                          stderr=subprocess.PIPE, text=True, **_ALONE)))
+                except OSError as exc:
+                    raise CompileError(f"running the compiler {cc} failed: {exc}") from None
+            while running:
+                _wait(running[0])
+                running.pop(0)
+        finally:                       # an interrupt or a failed job: stop the others now
+            for _, proc in running:
+                _kill(proc)
         for name, target, _ in jobs:
             os.replace(target, folder / f"{name}.so")   # atomic: readers see whole files
     STATS["compiled"] += len(functions)
     STATS["compile_seconds"] += time.perf_counter() - start
+
+
+#: Each compiler in its own process group, so that its cc1, as and ld stop with it, and dying
+#: with this process even when that is killed outright (POSIX; nothing of the kind elsewhere).
+_ALONE = {"process_group": 0, "preexec_fn": die_with_parent} if os.name == "posix" else {}
+
+
+def _kill(proc: subprocess.Popen) -> None:
+    """Stop a compiler and everything it started."""
+    with contextlib.suppress(ProcessLookupError, PermissionError):
+        if os.name == "posix":
+            os.killpg(proc.pid, signal.SIGKILL)
+        else:
+            proc.kill()
+    proc.wait()
 
 
 def _wait(item) -> None:

@@ -11,6 +11,7 @@ import numpy as np
 from ..guess import Guess, linear_guess, perturb
 from ..solution import Solution
 from ..transcriptions.registry import solve_single
+from .pool import Pool
 from .refine import refine as refine_solve
 
 __all__ = ["multistart", "search", "cluster", "Run"]
@@ -241,58 +242,13 @@ def _polish_task(index: int, screened: Run, mesh, refine_options: dict) -> Run:
                    message=f"{type(exc).__name__}: {exc}")
 
 
-class _Pool:
+class _Pool(Pool):
     """`jobs` processes (fork where available: CasADi objects do not pickle, the problem is
-    inherited or rebuilt by `make_problem`), or this process when jobs == 1."""
+    inherited or rebuilt by `make_problem`), or this process when jobs == 1; the workers'
+    lifetime and ``map_within`` are :class:`.pool.Pool`'s."""
 
     def __init__(self, jobs, make_problem, make_start, method, options, screen_options=None):
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor
-
-        args = (make_problem, make_start, method, options, screen_options)
-        self.executor = None
-        if jobs > 1:
-            ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
-            self.executor = ProcessPoolExecutor(jobs, ctx, initializer=_init_worker, initargs=args)
-        else:
-            _init_worker(*args)
-
-    def map_within(self, fn, items, deadline: Optional[float], minimum: int, jobs: int,
-                   on_result: Optional[Callable[[Solution], None]] = None) -> list:
-        """fn(*item) for a prefix of `items`: the first `minimum` always, the rest while time
-        is left before `deadline` (time.monotonic(); None: none of the rest); results in the
-        order of `items`. `on_result(result)` is called as each one arrives."""
-        report = on_result or (lambda result: None)
-        import time
-        from concurrent.futures import FIRST_COMPLETED, wait
-
-        def open_(k):
-            return k < minimum or (deadline is not None and time.monotonic() < deadline)
-        if self.executor is None:
-            out = []
-            for k, item in enumerate(items):
-                if not open_(k):
-                    break
-                out.append(fn(*item))
-                report(out[-1])
-            return out
-        results, pending, k = {}, {}, 0
-        items = list(items)
-        while True:
-            while len(pending) < jobs and k < len(items) and open_(k):
-                pending[self.executor.submit(fn, *items[k])] = k
-                k += 1
-            if not pending:
-                break
-            done, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in done:
-                results[pending.pop(fut)] = fut.result()
-                report(fut.result())
-        return [results[i] for i in sorted(results)]
-
-    def close(self):
-        if self.executor is not None:
-            self.executor.shutdown(cancel_futures=True)
+        super().__init__(jobs, _init_worker, (make_problem, make_start, method, options, screen_options))
 
 
 def _reporter(progress, planned: int):

@@ -143,3 +143,14 @@ def test_hops_reach_a_basin_no_start_reached(jobs):
     assert sol.objective == pytest.approx(_ripple_minimum(1.2, 1.9), abs=1e-7)   # the lowest
     assert ms["best"] == ms["starts"]                       # hop 0: index starts + 0
     assert ms["hops"][0]["tries"] == 20 and ms["hops"][0]["accepted"] >= 1
+
+
+def test_same_result_with_the_spawn_start_method(monkeypatch):
+    """Where fork is missing the pool spawns: the problem, the starts and the tasks pickle, and
+    the search gives what it gives in one process."""
+    from fluid_ocp.ocp.search import pool
+
+    monkeypatch.setattr(pool, "START_METHOD", "spawn")
+    one, spawned = _run([1.5, -0.5, 1.2, -1.0], jobs=1), _run([1.5, -0.5, 1.2, -1.0], jobs=2)
+    assert one.multistart["objectives"] == spawned.multistart["objectives"]
+    assert one.objective == spawned.objective

@@ -1,8 +1,8 @@
 """The ``ocp`` command line: list, solve, sweep, verify, plot.
 
 Exit codes: 0 solved (or verified), 1 the solve failed or the check did not pass (a result
-is still written, with its status), 2 bad input (nothing written), 3 an internal error,
-130 interrupted (SIGINT), 143 terminated (SIGTERM).
+is still written, with its status) or the result could not be written (e.g. a full disk), 2 bad
+input (nothing written), 3 an internal error, 130 interrupted (SIGINT), 143 terminated (SIGTERM).
 """
 from __future__ import annotations
 
@@ -321,13 +321,16 @@ def main(argv=None) -> int:
 def _run(args) -> int:
     """The command, its errors mapped to one line and an exit code."""
     from fluid_ocp.problems import ProblemError, Terminated
-    from fluid_ocp.problems.store import OutputError, SavedFileError
+    from fluid_ocp.problems.store import OutputError, SavedFileError, WriteError
 
     try:
         return {**COMMANDS, **EXTRA_COMMANDS}[args.command](args)
     except (ProblemError, InputError, OutputError, SavedFileError) as exc:
         print(f"ocp {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
+    except WriteError as exc:         # e.g. a full disk: the solve ran, its folder could not be written
+        print(f"ocp {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
     except KeyboardInterrupt as exc:
         what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
         print(f"ocp {args.command}: {what}; finished results are kept", file=sys.stderr)

@@ -13,8 +13,11 @@
 """
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
+import os
+import tempfile
 from fractions import Fraction
 from pathlib import Path
 
@@ -64,13 +67,22 @@ def save(fig, folder: Path, stem: str, formats=FORMATS, layout: bool = True) -> 
 
     Each file is written under a temporary name and renamed into place.
     """
+    from fluid_ocp.problems.store import umask
+
     folder = Path(folder)
     if layout:
         fig.tight_layout(pad=0.4)
     for ext in formats:
-        tmp = folder / f".{stem}.tmp.{ext}"
-        fig.savefig(tmp, dpi=DPI, format=ext)
-        tmp.replace(folder / f"{stem}.{ext}")
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{stem}.", suffix=f".tmp.{ext}")  # unique
+        os.close(fd)
+        try:
+            os.chmod(tmp, 0o666 & ~umask())            # mkstemp makes 0600
+            fig.savefig(tmp, dpi=DPI, format=ext)
+            os.replace(tmp, folder / f"{stem}.{ext}")
+        except BaseException:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+            raise
 
 
 def pi_text(value: float, max_denominator: int = 12) -> str:

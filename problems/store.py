@@ -14,6 +14,7 @@ written, so a file the project did not write is never deleted or hidden. Files a
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 import re
@@ -44,19 +45,25 @@ def _ipopt_version() -> str:
 
 
 def write_text_atomic(path: Path, text: str):
-    """Write a file under a temporary name in the same folder, then rename it into place."""
+    """Write a file under a temporary name in the same folder, then rename it into place; an
+    OSError (a full disk) is a :class:`WriteError` and leaves the file as it was."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
-        os.fchmod(fd, 0o666 & ~_umask())      # mkstemp makes 0600
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as exc:
+        raise WriteError(path, exc, "the file was left as it was") from None
+    try:
+        os.fchmod(fd, 0o666 & ~umask())      # mkstemp makes 0600
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        if isinstance(exc, OSError):
+            raise WriteError(path, exc, "the file was left as it was") from None
         raise
 
 
@@ -114,13 +121,15 @@ def read_json(path: Path) -> dict:
 
 
 MARKER = ".fluid-ocp-result"   # in every folder the project writes; its text is the kind
+LOCK = ".fluid-ocp-lock"       # in a sweep folder: held by the one process that writes it
 
 
 class OutputError(Exception):
     """An output path the project may not write (it holds files the project did not write)."""
 
 
-def _umask() -> int:
+def umask() -> int:
+    """The process's umask (os.umask can only be read by setting it: set back at once)."""
     mask = os.umask(0o022)
     os.umask(mask)
     return mask
@@ -139,8 +148,23 @@ def mark(folder: Path, kind: str) -> None:
     write_text_atomic(Path(folder) / MARKER, kind + "\n")
 
 
-def check_destination(dest: Path, kind: str = "result") -> None:
-    """Raise :class:`OutputError` unless ``dest`` is free, empty, or a folder of this kind.
+class WriteError(Exception):
+    """A result that could not be written (a full disk, a folder that turned read-only); str() is
+    one line naming the path and the system's reason. Whatever stood at that path before is
+    intact."""
+
+    def __init__(self, path: Path, exc: OSError | str, kept: str = "nothing there was replaced"):
+        self.path, self.reason = Path(path), exc if isinstance(exc, str) else (exc.strerror or str(exc))
+        self.kept = kept
+        super().__init__(f"{self.path}: could not be written ({self.reason}); {kept}")
+
+    def __reduce__(self):                 # from a worker process to the parent intact
+        return type(self), (self.path, self.reason, self.kept)
+
+
+def check_destination(dest: Path, kind: str = "result", writable: bool = True) -> None:
+    """Raise :class:`OutputError` unless ``dest`` is free, empty, or a folder of this kind, and
+    (``writable``) a folder can be written where it goes.
 
     Called before any work starts, so a refused ``--out`` creates nothing.
     """
@@ -151,12 +175,49 @@ def check_destination(dest: Path, kind: str = "result") -> None:
     if dest.exists() and not dest.is_dir():
         raise OutputError(f"{dest}: exists and is not a folder; give a new folder or a {kind} "
                           "folder written by fluid-ocp")
-    if dest.is_dir() and any(p.name != MARKER for p in dest.iterdir()):
+    found = _foreign(dest, kind)
+    if found is not False:
+        what = f"a {found} folder" if found else "not empty and not written by fluid-ocp"
+        raise OutputError(f"{dest}: {what} (no {MARKER} of kind {kind}); refusing to replace "
+                          "it: give a new or empty folder")
+    if writable:
+        _check_writable(dest)
+
+
+def _foreign(dest: Path, kind: str, looks: int = 5):
+    """False if ``dest`` is absent, empty or a folder of ``kind``; else the kind it has (None:
+    no marker). Looked at again when it changes meanwhile (another writer replacing it)."""
+    for _ in range(looks):
+        try:
+            names = [p.name for p in dest.iterdir()] if dest.is_dir() else []
+        except FileNotFoundError:              # another writer just moved it aside
+            continue
+        if all(name in (MARKER, LOCK) for name in names):
+            return False
         found = marker_kind(dest)
-        if found != kind:
-            what = f"a {found} folder" if found else "not empty and not written by fluid-ocp"
-            raise OutputError(f"{dest}: {what} (no {MARKER} of kind {kind}); refusing to replace "
-                              "it: give a new or empty folder")
+        if found == kind:
+            return False
+        if found is not None or dest.is_dir() and MARKER not in names:
+            return found                       # a stable answer: not this kind
+    return None
+
+
+def _check_writable(dest: Path) -> None:
+    """A folder can be made where ``dest``'s temporary goes (its nearest existing ancestor) and,
+    if ``dest`` exists, inside it: tried with a probe folder, removed at once."""
+    here = dest.parent
+    while not here.exists() and here != here.parent:
+        here = here.parent
+    if not here.is_dir():
+        raise OutputError(f"{dest}: {here} is not a folder")
+    for folder in [here] + ([dest] if dest.is_dir() else []):
+        try:
+            os.rmdir(tempfile.mkdtemp(dir=folder, prefix=".fluid-ocp-probe."))
+        except FileNotFoundError:
+            if folder != dest:                 # dest itself may be moved aside meanwhile
+                raise OutputError(f"{dest}: {folder} vanished") from None
+        except OSError as exc:
+            raise OutputError(f"{dest}: cannot write into {folder} ({exc.strerror or exc})") from None
 
 
 def _alive(pid: int) -> bool:
@@ -169,45 +230,84 @@ def _alive(pid: int) -> bool:
     return True
 
 
+#: The temporaries a run leaves beside a folder NAME: .NAME.PID.XXXX.partial (being written)
+#: and .NAME.old-PID-XXXX (the folder it replaces, being removed)
+TEMPORARY = re.compile(r"\.(?P<name>.+)\.(?:(?P<pid>\d+)\.[^.]+\.partial|old-(?P<old>\d+)(?:-[0-9a-f]+)?)")
+
+
 def remove_stale(dest: Path) -> None:
     """Remove the temporaries of ``dest`` left by a run that was killed (its process is gone)."""
     dest = Path(dest)
-    pattern = re.compile(rf"\.{re.escape(dest.name)}\.(?:(\d+)\.[^.]+\.partial|old-(\d+))")
-    if not dest.parent.is_dir():
+    remove_dead_temporaries(dest.parent, dest.name)
+
+
+def remove_dead_temporaries(folder: Path, name: str | None = None) -> None:
+    """Remove the temporaries in ``folder`` (of the folder ``name`` only, if given) whose process
+    is gone; those of a live process, and anything without the project's marker, are kept."""
+    folder = Path(folder)
+    if not folder.is_dir():
         return
-    for path in dest.parent.iterdir():
-        match = pattern.fullmatch(path.name)
-        if match and path.is_dir() and not path.is_symlink():
-            pid = int(match.group(1) or match.group(2))
-            if pid != os.getpid() and not _alive(pid) and marker_kind(path) is not None:
-                shutil.rmtree(path, ignore_errors=True)
+    for path in folder.iterdir():
+        match = TEMPORARY.fullmatch(path.name)
+        if not match or (name is not None and match["name"] != name):
+            continue
+        pid = int(match["pid"] or match["old"])
+        if (path.is_dir() and not path.is_symlink() and pid != os.getpid() and not _alive(pid)
+                and marker_kind(path) is not None):
+            shutil.rmtree(path, ignore_errors=True)
 
 
 @contextlib.contextmanager
 def staged_folder(dest: Path, kind: str = "result"):
     """Yield a temporary folder carrying the marker of ``kind``; on success it replaces ``dest``
-    in one rename (only if :func:`check_destination` allows it)."""
+    in one rename (only if :func:`check_destination` allows it). An OSError on the way (a full
+    disk) is a :class:`WriteError`; the folder at ``dest`` is then untouched."""
     dest = Path(dest)
     check_destination(dest, kind)
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    remove_stale(dest)
-    tmp = Path(tempfile.mkdtemp(dir=dest.parent, prefix=f".{dest.name}.{os.getpid()}.",
-                                suffix=".partial"))
     try:
-        os.chmod(tmp, 0o777 & ~_umask())      # mkdtemp makes 0700
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        remove_stale(dest)
+        tmp = Path(tempfile.mkdtemp(dir=dest.parent, prefix=f".{dest.name}.{os.getpid()}.",
+                                    suffix=".partial"))
+    except OSError as exc:
+        raise WriteError(dest, exc) from None
+    try:
+        os.chmod(tmp, 0o777 & ~umask())      # mkdtemp makes 0700
         mark(tmp, kind)
         yield tmp
-        check_destination(dest, kind)          # nothing foreign appeared meanwhile
-        if dest.exists():
-            old = dest.with_name(f".{dest.name}.old-{os.getpid()}")
-            os.replace(dest, old)
-            os.replace(tmp, dest)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, dest)
+        check_destination(dest, kind, writable=False)       # nothing foreign appeared meanwhile
+        _put_in_place(tmp, dest)
+    except (OSError, WriteError) as exc:       # named by the folder, not by its temporary
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise WriteError(dest, exc if isinstance(exc, OSError) else exc.reason) from None
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+def _put_in_place(tmp: Path, dest: Path, tries: int = 100) -> None:
+    """Rename ``tmp`` to ``dest``, moving the folder there (if any) aside first and removing it.
+
+    Two writers of one folder may interleave: a rename onto a folder that another writer has
+    just put in place fails, and the move aside is tried again; the last writer's folder stays,
+    complete, and every folder moved aside is removed.
+    """
+    for _ in range(tries):
+        old = dest.with_name(f".{dest.name}.old-{os.getpid()}-{os.urandom(4).hex()}")
+        try:
+            os.replace(dest, old)
+        except FileNotFoundError:
+            old = None                          # nothing there (or another writer moved it)
+        try:
+            os.rename(tmp, dest)
+            return
+        except OSError as exc:
+            if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST):
+                raise
+        finally:
+            if old is not None:
+                shutil.rmtree(old, ignore_errors=True)
+    raise OSError(errno.EBUSY, f"{dest} kept changing while it was replaced")
 
 
 def load_result(folder: Path, finite: bool = True) -> tuple[dict, dict, dict]:
@@ -288,6 +388,37 @@ def faulty_file(folder: Path, exc) -> Path:
     return Path(folder) / ("controls.csv" if exc.part == "controls" else "solution.json")
 
 
+@contextlib.contextmanager
+def held_folder(dest: Path, kind: str):
+    """A context: the folder ``dest`` of ``kind`` created (checked, marked), its file lock
+    :data:`LOCK` held until the end, and the temporaries of dead runs in it (and one level
+    below, e.g. a sweep's ``tries/POINT/``) removed.
+
+    A second process that asks for the same folder meanwhile gets :class:`OutputError` at once:
+    two writers never share a folder (a sweep resumed while it still runs is refused).
+    """
+    from filelock import FileLock, Timeout
+
+    check_destination(dest, kind)
+    dest = Path(dest)
+    try:
+        dest.mkdir(parents=True, exist_ok=True)
+        lock = FileLock(dest / LOCK, timeout=0)
+        lock.acquire()
+    except Timeout:
+        raise OutputError(f"{dest}: another process is writing this {kind} folder; wait for it "
+                          "to end, or give another folder") from None
+    except OSError as exc:
+        raise WriteError(dest, exc) from None
+    try:
+        mark(dest, kind)
+        for folder in [dest, *(p for p in dest.glob("*/*") if p.is_dir() and not p.is_symlink())]:
+            remove_dead_temporaries(folder)
+        yield dest
+    finally:
+        lock.release()
+
+
 def copy_result(source: Path, dest: Path) -> None:
     """Make ``dest`` a copy of the result folder ``source`` (untouched if it already is one)."""
     try:
@@ -312,15 +443,10 @@ class FolderStore:
 
     @contextlib.contextmanager
     def open(self, dest: Path, kind: str):
-        """A context: the folder ``dest`` of ``kind`` created (checked, marked), without the
-        temporaries that killed runs left in it."""
-        check_destination(dest, kind)
-        dest = Path(dest)
-        dest.mkdir(parents=True, exist_ok=True)
-        mark(dest, kind)
-        for stale in [*dest.glob(".*.partial"), *dest.glob("tries/*/.*.partial")]:
-            shutil.rmtree(stale, ignore_errors=True)     # left by a killed run: never used
-        yield dest
+        """A context: the folder ``dest`` of ``kind`` created (checked, marked) and held by this
+        process alone (:func:`held_folder`)."""
+        with held_folder(dest, kind) as folder:
+            yield folder
 
     def record(self, folder: Path) -> dict:
         """The solution.json of a result folder (it may be a failed solve's)."""

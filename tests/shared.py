@@ -1,7 +1,13 @@
 """Pieces several test folders share (tests/conftest.py puts this folder on sys.path)."""
+import contextlib
 import importlib.util
+import os
+import shutil
+import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
@@ -38,3 +44,25 @@ def load_benchmark(name: str):
         sys.modules[key] = module
         spec.loader.exec_module(module)
     return sys.modules[key]
+
+
+@contextlib.contextmanager
+def read_only(folder):
+    """``folder`` made read-only for this process, even as root (``chattr +i``: root ignores the
+    mode); skips the test where that cannot be done."""
+    folder = Path(folder)
+    if os.geteuid() == 0:
+        chattr = shutil.which("chattr")
+        if chattr is None or subprocess.run([chattr, "+i", str(folder)], capture_output=True).returncode:
+            pytest.skip("root, and the folder cannot be made immutable (chattr +i)")
+        try:
+            yield folder
+        finally:
+            subprocess.run([chattr, "-i", str(folder)], check=True)
+        return
+    mode = folder.stat().st_mode
+    folder.chmod(0o555)
+    try:
+        yield folder
+    finally:
+        folder.chmod(mode)

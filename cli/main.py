@@ -144,8 +144,6 @@ def cmd_solve(args) -> int:
     from fluid_ocp.problems.solve import solve
     from fluid_ocp.problems.store import check_destination, write_outcome
 
-    from . import plots
-
     spec = load_spec(args)
     check_flags(spec, args)
     out = args.out or Path("results") / spec.name
@@ -157,7 +155,7 @@ def cmd_solve(args) -> int:
     runs = starts * (2 if (args.method or spec.solver["method"]) == "both" else 1)
     with Progress(f"{spec.name} starts", runs, quiet=args.quiet, unit="run") as bar:
         result = solve(spec, progress=bar, **_solve_kwargs(args), budget=args.budget, jobs=args.jobs)
-    write_outcome(out, result, draw=plots.plot_result if args.plots else None)
+    write_outcome(out, result, draw=_plotter() if args.plots else None)
     r = result.record
     status = r["status"] if r["success"] else f"{r['status']} ({r.get('message') or r.get('return_status')})"
     print(f"{spec.name}: {status}  objective {r['objective']:.8g}  T {r['final_time']:.6g}  "
@@ -172,6 +170,13 @@ def cmd_solve(args) -> int:
         print(f"  {how_sure(r['multistart'])}")
     print(f"  wrote {out}/")
     return EXIT_OK if r["success"] else EXIT_FAILED
+
+
+def _plotter():
+    """cli.plots.plot_result, imported only when something is drawn (matplotlib is slow to load)."""
+    from .plots import plot_result
+
+    return plot_result
 
 
 def how_sure(ms: dict) -> str:

@@ -3,18 +3,26 @@
 Only per-interval kernels go through here (a few thousand to a few tens of thousands
 of SX instructions, independent of the number of intervals); the NLP around them stays
 a CasADi MX graph. Every function becomes its own shared library
-``<cache>/<key>/<name>.so``; ``key`` hashes what determines the generated code (the
-caller's fingerprint of the model and options, the CasADi version, the compiler and its
-flags), so a library is built once per model and options and reused by every later
-build, in this process or another one.
+``<cache>/<key>/<name>.so`` (``.dylib`` on macOS, ``.dll`` on Windows); ``key`` hashes what
+determines the generated code (the caller's fingerprint of the model and options, the CasADi
+version, the compiler and its flags), so a library is built once per model and options and
+reused by every later build, in this process or another one.
+
+A library is loaded only if it matches, in size and SHA-256, the folder's ``manifest.json``
+written after it was compiled: a truncated or altered one (an interrupted copy, a full disk)
+would crash the process when loaded (SIGBUS); it is compiled again instead. One process
+compiles a folder at a time (a file lock, :mod:`filelock`); the others wait and load.
 
 Settings (environment):
 
 ``OCP_CACHE_DIR``
-    Cache folder (default ``~/.cache/fluid-ocp``).
+    Cache folder (default ``~/.cache/fluid-ocp``; ``~`` is expanded).
 ``OCP_CC``, ``OCP_CFLAGS``
     C compiler (default ``cc``/``gcc``) and optimisation flags (default ``-O1``: as fast as
     ``-O2`` here for straight-line kernels and compiles faster).
+
+Whatever goes wrong with the compiler, the flags or the cache folder (missing, a file, read-only)
+is a :class:`CompileError` naming it; the callers then warn once and use pure CasADi.
 
 :data:`STATS` counts compilations and cache hits (for tests and reports).
 """
@@ -22,19 +30,22 @@ Settings (environment):
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import hashlib
+import json
 import os
+import platform
 import shlex
 import shutil
 import signal
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 from typing import Dict, Optional, Sequence
 
 import casadi as ca
+from filelock import FileLock
 
 from ..interrupt import die_with_parent
 
@@ -47,12 +58,18 @@ _LOADED: Dict[str, Dict[str, ca.Function]] = {}
 
 
 class CompileError(RuntimeError):
-    """The C compiler is missing or failed."""
+    """The C compiler is missing or failed, its flags cannot be read, or the cache folder cannot
+    be used; str() is one line naming which."""
+
+
+#: File name suffix of a shared library on this platform.
+SUFFIX = {"win32": ".dll", "darwin": ".dylib"}.get(sys.platform, ".so")
+MANIFEST = "manifest.json"
 
 
 def cache_dir() -> Path:
-    """The cache folder (``$OCP_CACHE_DIR`` or ``~/.cache/fluid-ocp``)."""
-    return Path(os.environ.get("OCP_CACHE_DIR") or Path.home() / ".cache" / "fluid-ocp")
+    """The cache folder (``$OCP_CACHE_DIR`` or ``~/.cache/fluid-ocp``, ``~`` expanded)."""
+    return Path(os.path.expanduser(os.environ.get("OCP_CACHE_DIR") or "~/.cache/fluid-ocp"))
 
 
 def compiler() -> Optional[str]:
@@ -64,12 +81,16 @@ def compiler() -> Optional[str]:
 
 
 def _flags() -> list:
-    return shlex.split(os.environ.get("OCP_CFLAGS", "-O1"))
+    value = os.environ.get("OCP_CFLAGS", "-O1")
+    try:
+        return shlex.split(value)
+    except ValueError as exc:          # e.g. an unbalanced quote
+        raise CompileError(f"OCP_CFLAGS={value!r} cannot be read: {exc}") from None
 
 
 def library_key(fingerprint: str) -> str:
     """Cache key of a set of functions described by the caller's `fingerprint`."""
-    parts = [fingerprint, ca.__version__, str(compiler()), " ".join(_flags()), os.uname().machine]
+    parts = [fingerprint, ca.__version__, str(compiler()), " ".join(_flags()), platform.machine()]
     return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:24]
 
 
@@ -101,34 +122,76 @@ def compile_functions(fingerprint: str, build, names: Sequence[str],
     Raises
     ------
     CompileError
-        No compiler, or compilation failed (the caller falls back to pure CasADi).
+        No compiler, compilation failed, unreadable flags or an unusable cache folder (the
+        caller falls back to pure CasADi).
     """
     key = library_key(fingerprint)
     if key in _LOADED:
         STATS["memory_hits"] += 1
         return _LOADED[key]
     folder = cache_dir() / key
-    libs = {name: folder / f"{name}.so" for name in names}
-    if not all(path.is_file() for path in libs.values()):
+    libs = {name: folder / f"{name}{SUFFIX}" for name in names}
+    if all(_intact(folder, path) for path in libs.values()):
+        STATS["disk_hits"] += 1
+    else:
         if compiler() is None:
             raise CompileError("no C compiler found (set OCP_CC)")
-        folder.mkdir(parents=True, exist_ok=True)
-        with open(folder / ".lock", "w") as lock:   # one process compiles, the others wait
-            fcntl.flock(lock, fcntl.LOCK_EX)
-            missing = [name for name, path in libs.items() if not path.is_file()]
-            if missing:
-                functions = {f.name(): f for f in build()}
-                _compile(folder, [functions[name] for name in missing],
-                         {name: [functions[c] for c in (companions or {}).get(name, ())]
-                          for name in missing})
-            else:
-                STATS["disk_hits"] += 1
-    else:
-        STATS["disk_hits"] += 1
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            with FileLock(folder / ".lock"):      # one process compiles, the others wait
+                missing = [name for name, path in libs.items() if not _intact(folder, path)]
+                if missing:
+                    functions = {f.name(): f for f in build()}
+                    _compile(folder, [functions[name] for name in missing],
+                             {name: [functions[c] for c in (companions or {}).get(name, ())]
+                              for name in missing})
+                else:
+                    STATS["disk_hits"] += 1
+        except OSError as exc:
+            raise CompileError(f"the kernel cache {folder} cannot be used ({exc.strerror or exc}; "
+                               "set OCP_CACHE_DIR to a writable folder)") from None
     options = options or {}
-    loaded = {name: ca.external(name, str(path), options.get(name, {})) for name, path in libs.items()}
+    try:
+        loaded = {name: ca.external(name, str(path), options.get(name, {})) for name, path in libs.items()}
+    except RuntimeError as exc:
+        raise CompileError(f"loading a compiled kernel from {folder} failed: "
+                           f"{' '.join(str(exc).split())[:300]}") from None
     _LOADED[key] = loaded
     return loaded
+
+
+def _digest(path: Path) -> dict:
+    return {"size": path.stat().st_size, "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
+
+
+def _intact(folder: Path, path: Path) -> bool:
+    """Whether the library at `path` is the one the folder's manifest recorded (size, SHA-256)."""
+    try:
+        entry = json.loads((folder / MANIFEST).read_text(encoding="utf-8")).get(path.name)
+        return isinstance(entry, dict) and path.is_file() and _digest(path) == entry
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+def _record(folder: Path, paths: Sequence[Path]) -> None:
+    """Add `paths` to the folder's manifest (written atomically, after the libraries)."""
+    try:
+        manifest = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
+        manifest = manifest if isinstance(manifest, dict) else {}
+    except (OSError, ValueError):
+        manifest = {}
+    manifest.update({path.name: _digest(path) for path in paths})
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{MANIFEST}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            json.dump(manifest, fh, indent=1)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, folder / MANIFEST)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
 
 
 def _compile(folder: Path, functions: Sequence[ca.Function],
@@ -146,7 +209,7 @@ def _compile(folder: Path, functions: Sequence[ca.Function],
             for other in (companions or {}).get(f.name(), ()):
                 gen.add(other)
             gen.generate(tmp + os.sep)
-            target = Path(tmp) / f"{f.name()}.so"
+            target = Path(tmp) / f"{f.name()}{SUFFIX}"
             jobs.append((f.name(), target, [cc, *flags, "-shared", "-fPIC", str(source), "-o",
                                             str(target), "-lm"]))
         width = max(1, os.cpu_count() or 1)
@@ -168,7 +231,8 @@ def _compile(folder: Path, functions: Sequence[ca.Function],
             for _, proc in running:
                 _kill(proc)
         for name, target, _ in jobs:
-            os.replace(target, folder / f"{name}.so")   # atomic: readers see whole files
+            os.replace(target, folder / f"{name}{SUFFIX}")   # atomic: readers see whole files
+        _record(folder, [folder / f"{name}{SUFFIX}" for name, _, _ in jobs])
     STATS["compiled"] += len(functions)
     STATS["compile_seconds"] += time.perf_counter() - start
 

@@ -67,7 +67,11 @@ def parse_range(text: str, what: str = "--gamma") -> list[float]:
         raise ProblemError(what, text, "expected START:STOP:COUNT, e.g. -1:1:21") from None
     if not (1 <= count <= MAX_POINTS and np.isfinite(start) and np.isfinite(stop)):
         raise ProblemError(what, text, f"COUNT must be in [1, {MAX_POINTS}] and START, STOP finite")
-    return [float(np.round(g, 12)) + 0.0 for g in np.linspace(start, stop, count)]
+    values = [float(np.round(g, 12)) + 0.0 for g in np.linspace(start, stop, count)]
+    if len(set(values)) != len(values):
+        raise ProblemError(what, text, "the values must be distinct (START and STOP differ, by more "
+                           "than 1e-12 per step)")
+    return values
 
 
 
@@ -157,19 +161,22 @@ def neighbours(axes) -> Callable[[int], list[tuple[int, str]]]:
     """``sources(j)``: the grid neighbours of point j along every axis, with the direction.
 
     ``"gamma_up"`` is the neighbour at the lower Gamma (continuation going up in Gamma),
-    ``"gamma_down"`` the one at the higher Gamma.
+    ``"gamma_down"`` the one at the higher Gamma, whichever way the axis runs (``1:0:3`` is
+    a descending grid).
     """
     shape = [len(v) for _, v in axes]
     labels = [_axis_label(k) for k, _ in axes]
+    values = [list(v) for _, v in axes]
 
     def sources(j: int) -> list[tuple[int, str]]:
         at = np.unravel_index(j, shape)
         out = []
         for a, label in enumerate(labels):
-            for step, direction in ((-1, "up"), (1, "down")):
+            for step in (-1, 1):
                 k = list(at)
                 k[a] += step
                 if 0 <= k[a] < shape[a]:
+                    direction = "up" if values[a][k[a]] < values[a][at[a]] else "down"
                     out.append((int(np.ravel_multi_index(k, shape)), f"{label}_{direction}"))
         return out
     return sources

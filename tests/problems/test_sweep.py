@@ -73,10 +73,12 @@ def test_each_point_keeps_the_best_of_its_sources_and_names_it(sweep):
     assert rows[0].get("objective_gamma_up") is None and rows[-1].get("objective_gamma_down") is None
 
 
-def test_grid_neighbours_are_the_adjacent_points_along_every_axis():
+@pytest.mark.parametrize("gammas", [[0.0, 1.0, 2.0], [2.0, 1.0, 0.0]], ids=["ascending", "descending"])
+def test_grid_neighbours_are_the_adjacent_points_along_every_axis(gammas):
+    """``up`` is the neighbour at the lower value whichever way an axis runs (``--gamma 1:0:3``)."""
     from fluid_ocp.problems.sweep import grid_points, neighbours
 
-    axes = [("parameters.Gamma", [0.0, 1.0, 2.0]), ("target.x", [0.1, 0.2])]
+    axes = [("parameters.Gamma", gammas), ("target.x", [0.1, 0.2])]
     points, sources = grid_points(axes), neighbours(axes)
     for j, p in enumerate(points):
         for i, label in sources(j):
@@ -86,3 +88,18 @@ def test_grid_neighbours_are_the_adjacent_points_along_every_axis():
             assert len(moved) == 1 and moved[0].split(".")[-1] == ("Gamma" if key == "gamma" else key)
             assert (q[moved[0]] < p[moved[0]]) == (direction == "up")
     assert sorted(len(sources(j)) for j in range(len(points))) == [2, 2, 2, 2, 3, 3]
+
+
+def test_the_highest_gamma_of_a_descending_grid_is_reached_only_going_up():
+    from fluid_ocp.problems.sweep import neighbours, parse_range
+
+    axes = [("parameters.Gamma", parse_range("1:0:3"))]
+    sources = neighbours(axes)
+    assert axes[0][1] == [1.0, 0.5, 0.0]
+    assert sources(0) == [(1, "gamma_up")] and sources(2) == [(1, "gamma_down")]
+
+
+@pytest.mark.parametrize("text", ["1:1:3", "0:1e-14:2"])
+def test_a_grid_with_repeated_values_is_refused(text):
+    with pytest.raises(problems.ProblemError, match="distinct"):
+        parse_range(text)

@@ -17,6 +17,8 @@ from fluid_ocp.models.parameters import Parameters
 from fluid_ocp.models.reduced import CONTROLS, LEVEL_SET, STATE, layout_names
 
 from .full_check import deviations
+from .holdbox import box_reason
+from .spec import HOLD_DEFAULTS
 
 
 class RecordError(ValueError):
@@ -59,7 +61,10 @@ def recheck(record: dict, traj, ctrl) -> dict:
     dict
         :func:`problems.full_check.deviations` plus ``deviation`` (the largest node deviation),
         ``goal_label``, ``goal`` (distance to the target, or the largest drift from the held
-        point) and ``goal_limit`` (the target's tolerance; None for holding).
+        point), ``goal_limit`` (the target's tolerance; None for holding), and what the record
+        claims that the re-check refutes: ``box_reason`` (a hold that leaves its box,
+        :func:`problems.holdbox.box_reason`) and ``objective_reason`` (an objective that is not
+        that of the controls, :func:`objective_reason`), each None when it holds.
 
     Raises
     ------
@@ -80,8 +85,52 @@ def recheck(record: dict, traj, ctrl) -> dict:
         label, value = "distance to target", dev["full_model_distance_to_target"]
     else:
         label, value, limit = "largest drift from the point", dev["full_model_max_drift_from_point"], None
+    try:
+        claims = {"box_reason": box_reason({**record, "verification": dev}),
+                  "objective_reason": objective_reason(record, ctrl)}
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise RecordError("record", f"{type(exc).__name__}: {exc}") from None
     return {"deviation": dev["full_model_max_deviation"], "goal_label": label, "goal": value,
-            "goal_limit": limit, **dev}
+            "goal_limit": limit, **dev, **claims}
+
+
+#: problems.build's hold-longest objective: -T + LONGEST_EFFORT_SCALE x the effort
+LONGEST_EFFORT_SCALE = 1e-4
+#: Relative difference (to max(1, |J|)) within which a saved objective matches its controls
+OBJECTIVE_MATCH = 1e-9
+
+
+def saved_objective(record: dict, ctrl) -> float:
+    """The objective of the record's problem at its saved controls (problems.build's): T for a
+    transfer, the effort int s'^2 + w Omega^2 dt for a hold (zero-order-hold controls, so the
+    sum over intervals is exact), -T + :data:`LONGEST_EFFORT_SCALE` x the effort for the
+    longest hold."""
+    kind = record.get("kind")
+    tf = float(record["final_time"])
+    if kind == "transfer":
+        return tf
+    weight = float({**HOLD_DEFAULTS, **(record.get("hold") or {})}["weight"])
+    sdot, omega = (np.asarray(ctrl[k], float) for k in CONTROLS)
+    effort = float(np.sum((sdot ** 2 + weight * omega ** 2) * (ctrl["t_end"] - ctrl["t_start"])))
+    if kind == "hold":
+        return effort
+    if kind == "hold-longest":
+        return -tf + LONGEST_EFFORT_SCALE * effort
+    raise RecordError("record", f"unknown kind {kind!r}")
+
+
+def objective_reason(record: dict, ctrl) -> str | None:
+    """Why the objective solution.json claims is not that of its controls (None: it is, or a
+    failed solve claims none)."""
+    claimed = record.get("objective")
+    if claimed is None:
+        return "solution.json claims success but no objective" if record.get("success") else None
+    actual = saved_objective(record, ctrl)
+    if isinstance(claimed, bool) or not isinstance(claimed, (int, float)) or not (
+            abs(claimed - actual) <= OBJECTIVE_MATCH * max(1.0, abs(actual))):
+        return (f"objective {claimed!r} in solution.json is not the {record.get('kind')}'s "
+                f"objective of its controls and final time, {actual:.10g}")
+    return None
 
 
 def saved_guess(record: dict, traj, ctrl):
@@ -122,7 +171,9 @@ def saved_guess(record: dict, traj, ctrl):
 def verdict(report: dict, tol: float) -> list[str]:
     """What fails in a verification report at tolerance ``tol`` (empty: it passes).
 
-    Fails closed: a NaN deviation or distance fails, whatever ``tol``.
+    Fails closed: a NaN deviation or distance fails, whatever ``tol``; so does a hold whose
+    re-simulation leaves its box (:func:`problems.holdbox.box_reason`, the rule ``ocp solve``
+    applies) and an objective that is not that of the saved controls (:func:`objective_reason`).
     """
     problems = []
     dev = report["deviation"]
@@ -133,4 +184,5 @@ def verdict(report: dict, tol: float) -> list[str]:
     elif report["goal_limit"] is not None and report["goal"] > report["goal_limit"] + tol:
         problems.append(f"{report['goal_label']} {report['goal']:.3e} above the target tolerance "
                         f"{report['goal_limit']:g} + --tol {tol:g}")
+    problems += [report[k] for k in ("box_reason", "objective_reason") if report.get(k)]
     return problems

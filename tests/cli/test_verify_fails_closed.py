@@ -37,6 +37,20 @@ def _drop_column(column):
     return edit
 
 
+def _set_record(**changes):
+    def edit(folder):
+        path = folder / "solution.json"
+        record = json.loads(path.read_text())
+        for dotted, value in changes.items():
+            *tables, key = dotted.split("__")
+            target = record
+            for table in tables:
+                target = target[table]
+            target[key] = value
+        path.write_text(json.dumps(record))
+    return edit
+
+
 def _miss_target(folder):
     path = folder / "solution.json"
     record = json.loads(path.read_text())
@@ -52,7 +66,41 @@ TAMPER = {
     "truncated-json": ("solution.json", lambda f: (f / "solution.json").write_text(
         (f / "solution.json").read_text()[:200])),
     "target-miss": ("distance to target", _miss_target),
+    # solution.json claims a shorter time than its trajectory takes (T = 5.43 in the issue)
+    "objective-claim": ("objective 4.0 in solution.json", _set_record(objective=4.0)),
+    "no-objective": ("claims success but no objective", _set_record(objective=None)),
 }
+
+
+@pytest.fixture(scope="module")
+def held(tmp_path_factory):
+    out = tmp_path_factory.mktemp("held") / "h"
+    assert main(["solve", "hold-circle", "--starts", "1", "--no-plots", "--quiet", "--out", str(out)]) == 0
+    return out
+
+
+HOLD_TAMPER = {
+    # the record claims a box 100 times tighter than the one its trajectory keeps (ocp solve
+    # reports such a hold "unverified"; verify passed it)
+    "box-claim": ("leaves the hold box", _set_record(hold__tolerance=1e-6)),
+    "effort-claim": ("is not the hold's objective", _set_record(objective=0.01)),
+}
+
+
+def test_the_untouched_hold_verifies(held, capsys):
+    assert main(["verify", str(held)]) == 0
+    assert "FAILED" not in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("what", HOLD_TAMPER)
+def test_verify_fails_a_hold_whose_claims_its_trajectory_refutes(held, tmp_path, capsys, what):
+    folder = tmp_path / "h"
+    shutil.copytree(held, folder)
+    named, tamper = HOLD_TAMPER[what]
+    tamper(folder)
+    assert main(["verify", str(folder)]) == 1
+    failed = [line for line in capsys.readouterr().out.splitlines() if "FAILED" in line]
+    assert len(failed) == 1 and named in failed[0]
 
 
 def test_the_untouched_result_verifies(solved, capsys):

@@ -172,13 +172,19 @@ def plot_result(folder: Path, solution: dict, traj: dict, controls: dict):
 
 def replot(folder: Path):
     """Redraw the plots of a result folder, or the plot of a sweep folder."""
-    from fluid_ocp.problems.store import load_result
+    from fluid_ocp.problems.store import SavedFileError, load_result, marker_kind
     from fluid_ocp.problems.sweep import axis_columns, read_sweep
 
     folder = Path(folder)
     if (folder / "sweep.csv").is_file() and not (folder / "solution.json").is_file():
         rows = read_sweep(folder / "sweep.csv")
-        keys = axis_columns(rows[0]) if rows else []
+        if not rows:          # a plot drawn before would show points the table no longer has
+            if marker_kind(folder) == "sweep":
+                for stale in style.FORMATS:
+                    (folder / f"sweep.{stale}").unlink(missing_ok=True)
+            raise SavedFileError(f"{folder / 'sweep.csv'}: no points (only its header); nothing "
+                                 "to plot, and no sweep plot is kept")
+        keys = axis_columns(rows[0])
         if len(keys) == 1:
             plot_sweep(folder, rows, folder.name, keys[0],
                        branches=[k for k in rows[0] if k.startswith("objective_")])

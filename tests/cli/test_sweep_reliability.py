@@ -143,3 +143,20 @@ def test_plot_of_a_bad_sweep_table_exits_2_naming_it(tmp_path, capsys, content):
     assert main(["plot", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert str(tmp_path / "sweep.csv") in err and len(err.strip().splitlines()) == 1
+
+
+def test_plot_of_a_sweep_table_without_points_is_refused_and_its_stale_plot_removed(reference, tmp_path, capsys):
+    """Only the header left: "plotted" with the old sweep.png showing the deleted points, before."""
+    import shutil
+
+    from fluid_ocp.cli.main import main
+
+    out = tmp_path / "emptied"
+    shutil.copytree(reference, out)
+    assert (out / "sweep.png").is_file()
+    header = (out / "sweep.csv").read_text().splitlines()[0]
+    (out / "sweep.csv").write_text(header + "\n")
+    assert main(["plot", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{out / 'sweep.csv'}: no points" in err[0]
+    assert not (out / "sweep.png").exists() and not (out / "sweep.pdf").exists()

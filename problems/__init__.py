@@ -33,7 +33,8 @@ def from_dict(data: dict, source: str = "<dict>") -> ProblemSpec:
     data : dict
         The tables of a problem file as nested dicts (``{"name": ..., "kind": "transfer",
         "parameters": {"set": "fig3"}, "curve": {...}, ...}``; the schema is in the README).
-        It is copied: changing it afterwards does not change the problem.
+        It is copied: changing it afterwards does not change the problem. NumPy numbers and
+        arrays are taken as the Python numbers and lists a problem file would give.
     source : str, optional
         The name errors are reported under (a file name for a problem file).
 

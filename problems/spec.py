@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import copy
 import math
+import os
 import re
+import stat
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -250,20 +252,30 @@ def parse_value(text_value: str):
 
 
 def load(path: str | Path) -> ProblemSpec:
-    """Read and validate a problem file."""
+    """Read and validate a problem file (a regular file of UTF-8 text; a leading byte-order mark,
+    as some editors write, is allowed)."""
     path = Path(path)
     source = str(path)
     try:
-        with open(path, "rb") as fh:          # bounded: /dev/zero or a huge file is refused
-            raw = fh.read(MAX_BYTES + 1)
+        # opened without blocking: a FIFO would wait for a writer forever before the check below
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     except FileNotFoundError:
         raise ProblemError(source, "file", "not found") from None
     except OSError as exc:
         raise ProblemError(source, "file", exc.strerror or str(exc)) from None
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise ProblemError(source, "file", "not a regular file (a FIFO, a device or a folder "
+                           "is not a problem file)")
+    with os.fdopen(fd, "rb") as fh:
+        try:
+            raw = fh.read(MAX_BYTES + 1)       # bounded: a huge file is refused
+        except OSError as exc:
+            raise ProblemError(source, "file", exc.strerror or str(exc)) from None
     if len(raw) > MAX_BYTES:
         raise ProblemError(source, "file", f"larger than {MAX_BYTES} bytes; not a problem file")
     try:
-        data = tomllib.loads(raw.decode("utf-8"))
+        data = tomllib.loads(raw.decode("utf-8-sig"))
     except UnicodeDecodeError:
         raise ProblemError(source, "file", "not UTF-8 text") from None
     except tomllib.TOMLDecodeError as exc:
@@ -278,6 +290,8 @@ def validate(data: dict, source: str) -> ProblemSpec:
     if not isinstance(data, dict):
         raise ProblemError(source, "file", "expected a TOML table")
     _check_depth(data, source)
+    data = _plain(data)           # NumPy values from the Python API, as the TOML types
+    _check_depth(data, source)    # an array may have brought its own nesting
     for key in data:
         if key in TABLES:
             if not isinstance(data[key], dict):
@@ -327,6 +341,20 @@ def validate(data: dict, source: str) -> ProblemSpec:
     if kind != "transfer" and params.Gamma != 0:
         _check_hold_point(data, params, source)
     return ProblemSpec(source, data, params, curve, shell)
+
+
+def _plain(value):
+    """``value`` with NumPy scalars and arrays (and tuples) turned into the Python numbers and
+    lists a TOML file gives (np.int64(3) is an integer, np.array([0.1, 0]) a list); called after
+    :func:`_check_depth`, so the recursion is bounded."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    tolist = getattr(value, "tolist", None)       # numpy.ndarray and numpy scalars
+    if tolist is not None and type(value).__module__ == "numpy":
+        return _plain(tolist())
+    return value
 
 
 def _check_depth(data: dict, source: str):

@@ -132,3 +132,16 @@ def test_an_internal_error_is_one_line_and_exit_3_with_the_traceback_under_debug
                    "(run with --debug for the traceback)"]
     with pytest.raises(AttributeError):
         cli_main.main(["--debug", "list"])
+
+
+def test_a_name_the_terminal_cannot_encode_is_printed_escaped_not_an_error(tmp_path):
+    """PYTHONIOENCODING=ascii and a non-ASCII --out: the result was written, then exit 3."""
+    import os
+
+    out = tmp_path / "résultat"
+    run = subprocess.run([sys.executable, "-m", "fluid_ocp.cli.main", "solve", "transfer-circle", "--starts", "1",
+                          "--intervals", "8", "--set", "solver.substeps=16", "--no-plots", "--out", str(out)],
+                         capture_output=True, env={**os.environ, "PYTHONIOENCODING": "ascii"}, timeout=600)
+    assert run.returncode == 0, run.stderr.decode("ascii", "replace")
+    assert (out / "solution.json").is_file()
+    assert f"wrote {tmp_path}/r\\xe9sultat/".encode() in run.stdout

@@ -114,3 +114,51 @@ def test_transfers_default_to_several_starts_and_holds_to_one():
     assert problems.spec.validate(data, "x").solver["starts"] == problems.spec.TRANSFER_STARTS > 1
     hold = {**load_problem("hold-circle").data, "solver": {}}
     assert problems.spec.validate(hold, "x").solver["starts"] == 1
+
+
+def test_a_file_with_a_byte_order_mark_loads_as_without(tmp_path):
+    """As some Windows editors save it; it was "syntax: Invalid statement (at line 1, column 1)"."""
+    path = tmp_path / "bom.toml"
+    path.write_bytes(b"\xef\xbb\xbf" + GOOD.encode())
+    assert load(path).data == load(_write(tmp_path, GOOD)).data
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "mkfifo"), reason="no FIFOs here")
+def test_a_fifo_is_refused_at_once_not_waited_on(tmp_path):
+    """Opening a FIFO waits for a writer: `ocp solve` hung. Run in a child, so a hang fails."""
+    import os
+    import subprocess
+    import sys
+
+    fifo = tmp_path / "p.toml"
+    os.mkfifo(fifo)
+    run = subprocess.run([sys.executable, "-m", "fluid_ocp.cli.main", "solve", str(fifo)],
+                         capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert run.returncode == 2
+    assert run.stderr.strip().splitlines() == [
+        f"ocp solve: error: {fifo}: file: not a regular file (a FIFO, a device or a folder is not a "
+        "problem file)"]
+
+
+@pytest.mark.parametrize("path", ["/dev/zero", "."])
+def test_a_device_or_a_folder_is_not_a_problem_file(path):
+    with pytest.raises(ProblemError, match="file: not a regular file"):
+        load(path)
+
+
+def test_numpy_numbers_and_arrays_are_taken_as_the_python_ones():
+    """from_dict refused np.int64 for an integer key and raised a raw ValueError for an array."""
+    import numpy as np
+
+    data = load_problem("hold-circle").data
+    spec = problems.from_dict({**data, "solver": {**data.get("solver", {}), "intervals": np.int64(20)},
+                               "hold": {**data["hold"], "point": np.array(data["hold"]["point"])}})
+    assert spec.solver["intervals"] == 20 and type(spec.solver["intervals"]) is int
+    assert spec.hold["point"] == list(data["hold"]["point"])
+
+
+def test_a_numpy_array_where_a_number_goes_is_a_problem_error():
+    import numpy as np
+
+    with pytest.raises(ProblemError, match=r"start.alpha: expected a number, got list"):
+        problems.from_dict({**load_problem("transfer-circle").data, "start": {"alpha": np.array([1.0, 2.0])}})

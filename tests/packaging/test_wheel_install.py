@@ -22,17 +22,29 @@ def _run(args, **kw):
     return subprocess.run(args, capture_output=True, text=True, timeout=600, **kw)
 
 
+def dependency_folders() -> list[str]:
+    """The site-packages folders this interpreter imports its packages from: a venv's own when the
+    suite runs in one, the system's otherwise (``--system-site-packages`` would give the base
+    interpreter's in both cases, where a venv user's casadi is not)."""
+    return [p for p in sys.path if Path(p).name in ("site-packages", "dist-packages") and Path(p).is_dir()]
+
+
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
-    """A venv (seeing the machine's casadi/numpy/scipy) with the wheel installed, and a user folder."""
+    """A venv seeing this interpreter's dependencies (casadi/numpy/scipy...) with the wheel
+    installed, and a user folder."""
     work = tmp_path_factory.mktemp("wheel")
     built = _run([sys.executable, "-m", "pip", "wheel", "--no-deps",
                   "-w", str(work / "dist"), str(ROOT)])
     assert built.returncode == 0, built.stderr[-2000:]
     wheel = next((work / "dist").glob("fluid_ocp-*.whl"))
     venv = work / "venv"
-    assert _run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)]).returncode == 0
+    assert _run([sys.executable, "-m", "venv", str(venv)]).returncode == 0
     python = venv / "bin" / "python"
+    site = _run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]).stdout.strip()
+    # plain paths: the .pth files in those folders are not run, so an editable install of a
+    # checkout there (this one, or the system interpreter's) cannot shadow the wheel
+    (Path(site) / "_test_dependencies.pth").write_text("\n".join(dependency_folders()) + "\n")
     got = _run([str(python), "-m", "pip", "install", "--no-deps", "--no-index", str(wheel)])
     assert got.returncode == 0, got.stderr[-2000:]
     user = work / "user"
@@ -48,6 +60,15 @@ def test_wheel_holds_one_namespace(installed):
     tops = {n.split("/")[0] for n in zipfile.ZipFile(wheel).namelist() if not n.endswith(".dist-info/") }
     tops = {t for t in tops if not t.endswith(".dist-info")}
     assert tops == {"fluid_ocp"}
+
+
+def test_the_venv_uses_the_dependencies_of_the_interpreter_running_the_suite(installed):
+    import casadi
+
+    _, python, _, user, env = installed
+    out = _run([str(python), "-c", "import casadi; print(casadi.__file__)"], cwd=user, env=env)
+    assert out.returncode == 0, out.stderr
+    assert Path(out.stdout.strip()) == Path(casadi.__file__)
 
 
 def test_installed_package_is_the_wheel_not_the_checkout(installed):

@@ -38,3 +38,13 @@ def test_licence_is_mit_and_declared():
     data = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
     assert data["license"] == "MIT"
     assert (ROOT / "LICENSE").read_text(encoding="utf-8").startswith("MIT License")
+
+
+def test_the_metadata_claims_only_the_platform_it_is_tested_on():
+    """Not "OS Independent": the engine imports and compiles without fcntl and its pool works
+    with spawn (tests/ocp), but the result folders rely on POSIX (os.kill(pid, 0) as a probe
+    would end a process on Windows) and the suite runs on Linux only."""
+    import tomllib
+
+    classifiers = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]["classifiers"]
+    assert [c for c in classifiers if c.startswith("Operating System")] == ["Operating System :: POSIX :: Linux"]

@@ -87,36 +87,25 @@ HOLD_TAMPER = {
 }
 
 
-def test_the_untouched_hold_verifies(held, capsys):
-    assert main(["verify", str(held)]) == 0
+CASES = {**{what: ("solved", *case) for what, case in TAMPER.items()},
+         **{what: ("held", *case) for what, case in HOLD_TAMPER.items()}}
+
+
+@pytest.mark.parametrize("which", ["solved", "held"])
+def test_the_untouched_result_verifies(request, capsys, which):
+    assert main(["verify", str(request.getfixturevalue(which)), "--tol", "1e-5"]) == 0
     assert "FAILED" not in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("what", HOLD_TAMPER)
-def test_verify_fails_a_hold_whose_claims_its_trajectory_refutes(held, tmp_path, capsys, what):
-    folder = tmp_path / "h"
-    shutil.copytree(held, folder)
-    named, tamper = HOLD_TAMPER[what]
-    tamper(folder)
-    assert main(["verify", str(folder)]) == 1
-    failed = [line for line in capsys.readouterr().out.splitlines() if "FAILED" in line]
-    assert len(failed) == 1 and named in failed[0]
-
-
-def test_the_untouched_result_verifies(solved, capsys):
-    assert main(["verify", str(solved), "--tol", "1e-5"]) == 0
-    assert "FAILED" not in capsys.readouterr().out
-
-
-@pytest.mark.parametrize("what", TAMPER)
-def test_verify_exits_1_naming_the_file_and_what_is_wrong(solved, tmp_path, capsys, what):
+@pytest.mark.parametrize("what", CASES)
+def test_verify_exits_1_naming_the_file_and_what_is_wrong(request, tmp_path, capsys, what):
+    which, named, tamper = CASES[what]
     folder = tmp_path / "r"
-    shutil.copytree(solved, folder)
-    named, tamper = TAMPER[what]
+    shutil.copytree(request.getfixturevalue(which), folder)
     tamper(folder)
     assert main(["verify", str(folder), "--tol", "1e-5"]) == 1
     failed = [line for line in capsys.readouterr().out.splitlines() if "FAILED" in line]
-    assert failed and named in failed[0]
+    assert len(failed) == 1 and named in failed[0]
 
 
 def test_a_nan_deviation_fails_even_with_the_loosest_tolerance(solved, tmp_path, capsys):

@@ -19,8 +19,7 @@ from pathlib import Path
 
 from fluid_ocp.problems.status import VERIFY_TOLERANCE
 
-from .args import (_STAGE, FLAG_KEYS, InputError, add_compile_flag, add_quiet_flag,  # noqa: F401
-                   check_flags, load_spec, solving)
+from .args import _STAGE, InputError, add_compile_flag, add_quiet_flag, check_flags, load_spec, solving
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143          # 128 + SIGINT, 128 + SIGTERM

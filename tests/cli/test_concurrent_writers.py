@@ -10,7 +10,6 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
 
 from fluid_ocp.problems.store import MARKER, remove_dead_temporaries, staged_folder
 

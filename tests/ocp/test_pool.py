@@ -9,7 +9,6 @@ import time
 
 import pytest
 
-from fluid_ocp.ocp.search import pool
 from fluid_ocp.ocp.search.pool import Pool, check_jobs, max_jobs
 
 

@@ -19,6 +19,7 @@ import json
 import os
 import re
 import shutil
+import stat
 import tempfile
 import warnings
 from pathlib import Path
@@ -169,10 +170,14 @@ def check_destination(dest: Path, kind: str = "result", writable: bool = True) -
     Called before any work starts, so a refused ``--out`` creates nothing.
     """
     dest = Path(dest)
-    if dest.is_symlink():
+    try:
+        mode = os.lstat(dest).st_mode          # one look: another writer may move it meanwhile
+    except FileNotFoundError:
+        mode = None
+    if mode is not None and stat.S_ISLNK(mode):
         raise OutputError(f"{dest}: is a symbolic link; give a new folder or a {kind} folder "
                           "written by fluid-ocp")
-    if dest.exists() and not dest.is_dir():
+    if mode is not None and not stat.S_ISDIR(mode):
         raise OutputError(f"{dest}: exists and is not a folder; give a new folder or a {kind} "
                           "folder written by fluid-ocp")
     found = _foreign(dest, kind)
@@ -203,21 +208,18 @@ def _foreign(dest: Path, kind: str, looks: int = 5):
 
 
 def _check_writable(dest: Path) -> None:
-    """A folder can be made where ``dest``'s temporary goes (its nearest existing ancestor) and,
-    if ``dest`` exists, inside it: tried with a probe folder, removed at once."""
+    """A folder can be made where ``dest``'s temporary goes (its nearest existing ancestor):
+    tried with a probe folder, removed at once. (Inside ``dest`` nothing is written in place,
+    but in a sweep folder, whose lock :func:`held_folder` takes before any work.)"""
     here = dest.parent
     while not here.exists() and here != here.parent:
         here = here.parent
     if not here.is_dir():
         raise OutputError(f"{dest}: {here} is not a folder")
-    for folder in [here] + ([dest] if dest.is_dir() else []):
-        try:
-            os.rmdir(tempfile.mkdtemp(dir=folder, prefix=".fluid-ocp-probe."))
-        except FileNotFoundError:
-            if folder != dest:                 # dest itself may be moved aside meanwhile
-                raise OutputError(f"{dest}: {folder} vanished") from None
-        except OSError as exc:
-            raise OutputError(f"{dest}: cannot write into {folder} ({exc.strerror or exc})") from None
+    try:
+        os.rmdir(tempfile.mkdtemp(dir=here, prefix=".fluid-ocp-probe."))
+    except OSError as exc:
+        raise OutputError(f"{dest}: cannot write into {here} ({exc.strerror or exc})") from None
 
 
 def _alive(pid: int) -> bool:
@@ -306,8 +308,17 @@ def _put_in_place(tmp: Path, dest: Path, tries: int = 100) -> None:
                 raise
         finally:
             if old is not None:
-                shutil.rmtree(old, ignore_errors=True)
+                _remove(old)
     raise OSError(errno.EBUSY, f"{dest} kept changing while it was replaced")
+
+
+def _remove(folder: Path, tries: int = 3) -> None:
+    """rmtree, again if something was added meanwhile (another writer's file in the folder it
+    had just looked at, before that folder was moved aside)."""
+    for _ in range(tries):
+        shutil.rmtree(folder, ignore_errors=True)
+        if not os.path.lexists(folder):
+            return
 
 
 def load_result(folder: Path, finite: bool = True) -> tuple[dict, dict, dict]:
@@ -408,8 +419,8 @@ def held_folder(dest: Path, kind: str):
     except Timeout:
         raise OutputError(f"{dest}: another process is writing this {kind} folder; wait for it "
                           "to end, or give another folder") from None
-    except OSError as exc:
-        raise WriteError(dest, exc) from None
+    except OSError as exc:                     # before any work: bad input, not a failed write
+        raise OutputError(f"{dest}: cannot write into it ({exc.strerror or exc})") from None
     try:
         mark(dest, kind)
         for folder in [dest, *(p for p in dest.glob("*/*") if p.is_dir() and not p.is_symlink())]:

@@ -16,6 +16,7 @@ owns its workers' lifetime.
 from __future__ import annotations
 
 import multiprocessing as mp
+import numbers
 import os
 import signal
 import threading
@@ -57,10 +58,10 @@ def max_jobs() -> int:
 def check_jobs(jobs, what: str = "jobs") -> int:
     """``jobs`` as an int in [1, :func:`max_jobs`], else ValueError naming `what`."""
     top = max_jobs()
-    if isinstance(jobs, bool) or not isinstance(jobs, int) or not 1 <= jobs <= top:
+    if isinstance(jobs, bool) or not isinstance(jobs, numbers.Integral) or not 1 <= jobs <= top:
         raise ValueError(f"{what}: must be an integer in [1, {top}] ({JOBS_PER_CORE} x the "
                          f"{os.cpu_count() or 1} cores), got {jobs!r}")
-    return jobs
+    return int(jobs)
 
 
 def _watch(parent: int) -> None:
@@ -152,6 +153,8 @@ class Pool:
                 report(out[-1])
             return out
         planned = len(items) if deadline is not None else min(minimum, len(items))
+        if planned <= 0:
+            return []                  # nothing to run: no worker is started for it
         submit, first = self._backend(min(jobs, planned))
         results, pending, k = {}, {}, 0
         while True:
@@ -206,15 +209,14 @@ class Pool:
         """SIGTERM to every worker, SIGKILL after :data:`GRACE_SECONDS`, then a shutdown that
         waits for nothing."""
         processes = list((getattr(self.executor, "_processes", None) or {}).values())
-        for process in processes:
-            if process.is_alive():
-                process.terminate()
-        end = time.monotonic() + GRACE_SECONDS
-        for process in processes:
-            process.join(max(0.0, end - time.monotonic()))
-            if process.is_alive():
-                process.kill()
-                process.join(GRACE_SECONDS)
+        for stop, seconds in ((lambda p: p.terminate(), GRACE_SECONDS), (lambda p: p.kill(), 5.0)):
+            for process in processes:
+                if process.exitcode is None:
+                    stop(process)
+            end = time.monotonic() + seconds
+            # exitcode, not join(): the executor's own thread may reap a worker first
+            while any(p.exitcode is None for p in processes) and time.monotonic() < end:
+                time.sleep(0.02)
         self.executor.shutdown(wait=False, cancel_futures=True)
 
 

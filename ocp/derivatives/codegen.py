@@ -148,7 +148,8 @@ def compile_functions(fingerprint: str, build, names: Sequence[str],
                 else:
                     STATS["disk_hits"] += 1
         except OSError as exc:
-            raise CompileError(f"the kernel cache {folder} cannot be used ({exc.strerror or exc}; "
+            # the cache's root, not this library's folder: one message (and warning) per fault
+            raise CompileError(f"the kernel cache {cache_dir()} cannot be used ({exc.strerror or exc}; "
                                "set OCP_CACHE_DIR to a writable folder)") from None
     options = options or {}
     try:

@@ -49,3 +49,14 @@ def test_a_home_that_cannot_be_written(tmp_path):
 @pytest.mark.parametrize("flags", ['-O1 "-march=native', "-O1 'x"])
 def test_compiler_flags_with_an_unbalanced_quote(tmp_path, flags):
     check(solve(tmp_path, {"OCP_CFLAGS": flags, "OCP_CACHE_DIR": str(tmp_path / "cache")}), "OCP_CFLAGS")
+
+
+@pytest.mark.slow
+def test_a_search_in_worker_processes_warns_once(tmp_path):
+    """The screen's and the polish's kernels are two libraries: one fault, one line."""
+    (tmp_path / "cache").write_text("not a folder")
+    run = subprocess.run([sys.executable, "-m", "fluid_ocp.cli.main", "solve", "transfer-circle", "--starts", "2",
+                          "--budget", "0.5", "--jobs", "2", "--no-plots", "--quiet", "--out", str(tmp_path / "r")],
+                         capture_output=True, text=True, timeout=900, cwd=tmp_path,
+                         env={**os.environ, "OCP_CACHE_DIR": str(tmp_path / "cache")})
+    check(run, f"the kernel cache {tmp_path / 'cache'} cannot be used (Not a directory")

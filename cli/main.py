@@ -1,25 +1,29 @@
 """The ``ocp`` command line: list, solve, sweep, verify, plot.
 
 Exit codes: 0 solved (or verified), 1 the solve failed or the check did not pass (a result
-is still written, with its status), 2 bad input (nothing written).
+is still written, with its status) or the result could not be written (e.g. a full disk), 2 bad
+input (nothing written), 3 an internal error, 130 interrupted (SIGINT), 143 terminated (SIGTERM).
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import re
+import signal
 import sys
+import threading
+import warnings
 from pathlib import Path
 
 from fluid_ocp.problems.status import VERIFY_TOLERANCE
 
+from .args import _STAGE, InputError, add_compile_flag, add_quiet_flag, check_flags, load_spec, solving
+
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143          # 128 + SIGINT, 128 + SIGTERM
 EXTRA_COMMANDS = {}   # filled by the modules that add their own sub-commands
-
-
-class InputError(Exception):
-    """Bad input from the command line; reported as one line with exit code 2."""
 
 
 class _Version(argparse.Action):
@@ -33,15 +37,6 @@ class _Version(argparse.Action):
 
         print(f"ocp (fluid-ocp) {package_version()}")
         parser.exit()
-
-
-_STAGE = {"solving": False}
-
-
-def solving() -> None:
-    """Mark that a command starts to solve: from here an unexpected exception is an internal
-    error (exit 3), never "bad input" (exit 2), since the input was checked before."""
-    _STAGE["solving"] = True
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -75,7 +70,8 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--grid", action="append", default=[], metavar="KEY=START:STOP:COUNT",
                        help="a grid axis over any problem key, e.g. Gamma=0:2:11 or target.x=0.2:0.6:5 "
                        "(repeatable: the product grid)")
-    sweep.add_argument("--jobs", type=int, default=1, help="processes (default 1)")
+    sweep.add_argument("--jobs", type=int, default=1,
+                       help="processes (default 1; at most 4 x the cores, never more than a round's solves)")
     sweep.add_argument("--scheduler", metavar="ADDRESS",
                        help="run the solves on a Dask distributed scheduler (extra [dask]); "
                        "--out must be on a filesystem the workers share")
@@ -128,62 +124,6 @@ def _problem_args(p: argparse.ArgumentParser, gamma: bool = True):
     add_quiet_flag(p)
 
 
-def add_quiet_flag(p: argparse.ArgumentParser):
-    from .progress import add_quiet_flag as add
-
-    add(p)
-
-
-def add_compile_flag(p: argparse.ArgumentParser):
-    p.add_argument("--compile", action=argparse.BooleanOptionalAction, default=None,
-                   help="compile the interval kernels to C, cached on disk (a one-time cost of "
-                   "up to ~20 s per model and discretization, then 3-10x faster solves; default: "
-                   "$OCP_COMPILE, else off; a transfer's multistart search compiles unless --no-compile "
-                   "or OCP_COMPILE=0)")
-
-
-def load_spec(args):
-    """The validated spec with --set and --gamma applied (raises ProblemError)."""
-    from fluid_ocp.problems import ProblemError, load_problem, parse_value
-
-    spec = load_problem(args.problem)
-    overrides = {}
-    for item in args.set:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise ProblemError("--set", item, "expected KEY=VALUE, e.g. bounds.sdot_max=2")
-        overrides[key.strip()] = parse_value(value.strip())
-    if getattr(args, "gamma", None) is not None and not isinstance(args.gamma, str):
-        overrides["parameters.Gamma"] = args.gamma
-    return spec.with_overrides(overrides) if overrides else spec
-
-
-#: Solver flags and the problem-file keys whose schema (problems/spec.py) validates them.
-FLAG_KEYS = {"intervals": "solver.intervals", "degree": "solver.degree",
-             "starts": "solver.starts", "max_iter": "solver.max_iter", "budget": "solver.budget"}
-
-
-def check_flags(spec, args) -> None:
-    """Validate the solver flags with the problem schema (one set of ranges), naming the flag."""
-    from fluid_ocp.problems import ProblemError
-
-    given = {key: getattr(args, attr) for attr, key in FLAG_KEYS.items()
-             if getattr(args, attr, None) is not None}
-    try:
-        spec.with_overrides(given)
-    except ProblemError as exc:
-        flags = {key: attr for attr, key in FLAG_KEYS.items()}
-        if exc.key not in flags:
-            raise
-        raise InputError(f"--{flags[exc.key].replace('_', '-')}: {exc.reason}") from None
-    jobs = getattr(args, "jobs", None)
-    if args.command == "solve" and jobs is not None and not 1 <= jobs <= 256:
-        raise InputError(f"--jobs: must be in [1, 256], got {jobs}")
-    seconds = getattr(args, "max_seconds", None)
-    if seconds is not None and not (math.isfinite(seconds) and seconds > 0):
-        raise InputError(f"--max-seconds: must be > 0, got {seconds}")
-
-
 def _solve_kwargs(args) -> dict:
     return dict(method=args.method, intervals=args.intervals, degree=args.degree,
                 starts=args.starts, refine=args.refine, max_seconds=args.max_seconds,
@@ -201,9 +141,7 @@ def cmd_list(args) -> int:
 
 def cmd_solve(args) -> int:
     from fluid_ocp.problems.solve import solve
-
-    from .results import check_destination
-    from .store import write_outcome
+    from fluid_ocp.problems.store import check_destination, write_outcome
 
     spec = load_spec(args)
     check_flags(spec, args)
@@ -216,7 +154,7 @@ def cmd_solve(args) -> int:
     runs = starts * (2 if (args.method or spec.solver["method"]) == "both" else 1)
     with Progress(f"{spec.name} starts", runs, quiet=args.quiet, unit="run") as bar:
         result = solve(spec, progress=bar, **_solve_kwargs(args), budget=args.budget, jobs=args.jobs)
-    write_outcome(out, result, plot=args.plots)
+    write_outcome(out, result, draw=_plotter() if args.plots else None)
     r = result.record
     status = r["status"] if r["success"] else f"{r['status']} ({r.get('message') or r.get('return_status')})"
     print(f"{spec.name}: {status}  objective {r['objective']:.8g}  T {r['final_time']:.6g}  "
@@ -231,6 +169,13 @@ def cmd_solve(args) -> int:
         print(f"  {how_sure(r['multistart'])}")
     print(f"  wrote {out}/")
     return EXIT_OK if r["success"] else EXIT_FAILED
+
+
+def _plotter():
+    """cli.plots.plot_result, imported only when something is drawn (matplotlib is slow to load)."""
+    from .plots import plot_result
+
+    return plot_result
 
 
 def how_sure(ms: dict) -> str:
@@ -249,11 +194,13 @@ def how_sure(ms: dict) -> str:
 
 
 def cmd_sweep(args) -> int:
-    from .results import check_destination
-    from .sweep import check_size, parse_axis, parse_range, run_sweep
+    from fluid_ocp.problems.store import check_destination
+    from fluid_ocp.problems.sweep import check_size, parse_axis, parse_range, run_sweep
 
-    if args.jobs < 1 or args.chains < 1:
-        raise InputError("--jobs and --chains: must be >= 1")
+    from .sweep import SweepProgress, drawer
+
+    if args.chains < 1:
+        raise InputError(f"--chains: must be >= 1, got {args.chains}")
     axes = [("parameters.Gamma", parse_range(args.gamma))] if args.gamma else []
     axes += [parse_axis(text) for text in args.grid]
     if not axes:
@@ -280,15 +227,16 @@ def cmd_sweep(args) -> int:
                                   # --budget is given (a wall-clock budget depends on the machine)
                                   "budget": 0.0 if args.budget is None else args.budget},
                      scheduler=args.scheduler,     # sweep --jobs runs chains in processes
-                     progress=not args.quiet)
+                     progress=SweepProgress(spec.name, enabled=not args.quiet),
+                     draw=drawer(spec.name))
     failed = [r for r in rows if not r["success"]]
     print(f"{spec.name}: {len(rows) - len(failed)}/{len(rows)} points solved; wrote {out}/sweep.csv")
     return EXIT_OK if not failed else EXIT_FAILED
 
 
 def cmd_verify(args) -> int:
-    from .results import SavedFileError
-    from .store import verdict, verify_folder
+    from fluid_ocp.problems.recheck import verdict
+    from fluid_ocp.problems.store import SavedFileError, verify_folder
 
     if not (math.isfinite(args.tol) and args.tol >= 0):
         raise InputError(f"--tol: must be a finite number >= 0, got {args.tol}")
@@ -314,7 +262,7 @@ def cmd_verify(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from .store import replot
+    from .plots import replot
 
     for folder in _result_folders(args.dir, sweep_itself=True):
         replot(folder)
@@ -356,20 +304,41 @@ def _attach_negative_values(argv: list[str]) -> list[str]:
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    _plain_streams()
     args = _parser().parse_args(_attach_negative_values(argv))
-    from fluid_ocp.problems import ProblemError
-
-    from .results import OutputError, SavedFileError
+    from fluid_ocp.problems import terminate_on_sigterm
 
     _STAGE["solving"] = False
+    here = threading.current_thread() is threading.main_thread()   # signals are set only there
+    previous = signal.getsignal(signal.SIGTERM) if here else None
+    if here:
+        terminate_on_sigterm()         # SIGTERM raises, so workers and temporaries are cleaned up
+    try:
+        with warnings.catch_warnings():
+            warnings.showwarning = _warning_line(args.command)
+            return _run(args)
+    finally:
+        if here:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _run(args) -> int:
+    """The command, its errors mapped to one line and an exit code."""
+    from fluid_ocp.problems import ProblemError, Terminated
+    from fluid_ocp.problems.store import OutputError, SavedFileError, WriteError
+
     try:
         return {**COMMANDS, **EXTRA_COMMANDS}[args.command](args)
     except (ProblemError, InputError, OutputError, SavedFileError) as exc:
         print(f"ocp {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
-    except KeyboardInterrupt:
-        print(f"ocp {args.command}: interrupted; finished results are kept", file=sys.stderr)
-        return 130
+    except WriteError as exc:         # e.g. a full disk: the solve ran, its folder could not be written
+        print(f"ocp {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt as exc:
+        what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
+        print(f"ocp {args.command}: {what}; finished results are kept", file=sys.stderr)
+        return EXIT_TERMINATED if isinstance(exc, Terminated) else EXIT_INTERRUPTED
     except BrokenPipeError:           # e.g. `ocp solve ... | head -1`
         sys.stdout = open(os.devnull, "w")
         return EXIT_OK
@@ -388,6 +357,23 @@ def main(argv=None) -> int:
         print(f"ocp {args.command}: internal error: {type(exc).__name__}: {exc} "
               f"(run with --debug for the traceback)", file=sys.stderr)
         return EXIT_INTERNAL
+
+
+def _plain_streams() -> None:
+    """Never fail on printing a name the terminal's encoding cannot show (e.g. a non-ASCII
+    folder under PYTHONIOENCODING=ascii): such characters are printed as escapes."""
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None:
+            with contextlib.suppress(ValueError, OSError):
+                reconfigure(errors="backslashreplace")
+
+
+def _warning_line(command: str):
+    """A ``warnings.showwarning`` that prints one line: ``ocp COMMAND: warning: message``."""
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"ocp {command}: warning: {message}", file=sys.stderr)
+    return show
 
 
 if __name__ == "__main__":

@@ -32,7 +32,7 @@ from ..transcriptions.registry import make_transcription, split_options
 from . import runs
 from .cluster import SAME_OPTIMUM, cluster, objectives
 from .grid import ScreenGrid
-from .multistart import _Pool
+from .pool import Pool
 from .stopping import missed_chance, tail_counts
 
 __all__ = ["Search", "search", "how_sure"]
@@ -167,7 +167,7 @@ def _decision_points(config: Search):
     yield config.max_starts
 
 
-def _screen(pool: _Pool, work: runs.Work, mesh, config: Search, jobs: int, t0: float,
+def _screen(pool: Pool, work: runs.Work, mesh, config: Search, jobs: int, t0: float,
             report: Callable[[runs.Run], None], regrid: Callable[[list], object] = lambda done: None
             ) -> tuple[list, dict, bool, object]:
     """Screened runs in index order, the last decision's evidence, whether the clock cut, and
@@ -177,7 +177,7 @@ def _screen(pool: _Pool, work: runs.Work, mesh, config: Search, jobs: int, t0: f
     points = _decision_points(config)
     stop_at = next(points)
     evidence, cut, again = {}, False, None
-    if pool.executor is None:
+    if pool.local:
         submit = None
     else:
         pending: dict = {}
@@ -187,7 +187,7 @@ def _screen(pool: _Pool, work: runs.Work, mesh, config: Search, jobs: int, t0: f
             done.append(runs.screen(work, len(done), mesh))
         else:                                   # keep every worker busy, take results in order
             while len(pending) < 2 * jobs and submit < config.max_starts and not cut:
-                pending[submit] = pool.executor.submit(runs.screen, work, submit, mesh)
+                pending[submit] = pool.submit(runs.screen, work, submit, mesh)
                 submit += 1
             done.append(pending.pop(len(done)).result())
         report(done[-1])
@@ -297,7 +297,7 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
             progress(run.index + 1, config.max_starts, best_so_far[0] if math.isfinite(best_so_far[0]) else None)
 
     t_build += prepare(work, mesh)
-    pool = _Pool(jobs, runs.setup, (make_problem, make_start))
+    pool = Pool(jobs, runs.setup, (make_problem, make_start))
     try:
         while True:
             screened, evidence, cut, layout = _screen(pool, work, mesh, config, jobs, t0, report, finer)

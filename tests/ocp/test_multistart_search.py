@@ -209,3 +209,14 @@ def test_a_hop_chain_ends_after_its_patience_runs_out():
                                                          hop_heads=1, seed=3, patience=3), **kw)
     assert sol.objective == pytest.approx(_ripple_minimum(1.2, 1.9), abs=1e-7)
     assert sol.multistart["hops"][0]["tries"] == 3 and sol.multistart["hops"][0]["accepted"] == 0
+
+
+def test_same_result_with_the_spawn_start_method(monkeypatch):
+    """Where fork is missing the pool spawns: the problem, the starts and the tasks pickle, and
+    the search gives what it gives in one process."""
+    from fluid_ocp.ocp.search import pool
+
+    monkeypatch.setattr(pool, "START_METHOD", "spawn")
+    one, spawned = _run([1.5, -0.5, 1.2, -1.0], jobs=1), _run([1.5, -0.5, 1.2, -1.0], jobs=2)
+    assert one.multistart["objectives"] == spawned.multistart["objectives"]
+    assert one.objective == spawned.objective

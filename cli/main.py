@@ -154,7 +154,9 @@ def cmd_solve(args) -> int:
     runs = starts * (2 if (args.method or spec.solver["method"]) == "both" else 1)
     with Progress(f"{spec.name} starts", runs, quiet=args.quiet, unit="run") as bar:
         result = solve(spec, progress=bar, **_solve_kwargs(args), budget=args.budget, jobs=args.jobs)
-    write_outcome(out, result, draw=_plotter() if args.plots else None)
+        bar.phase("write" + (" and plot" if args.plots else ""), 1)
+        write_outcome(out, result, draw=_plotter() if args.plots else None)
+        bar(1, 1)
     r = result.record
     status = r["status"] if r["success"] else f"{r['status']} ({r.get('message') or r.get('return_status')})"
     print(f"{spec.name}: {status}  objective {r['objective']:.8g}  T {r['final_time']:.6g}  "

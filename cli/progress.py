@@ -79,6 +79,19 @@ class Progress:
         self.stream.write(self._line(extra) + "\n")
         self.stream.flush()
 
+    def phase(self, name: str, total: int | None = None) -> None:
+        """A new phase of the work (a search's "screen", "hops", "polish", ...): the display
+        starts again for it, named after it, with its own total and ETA."""
+        self._close_bar()
+        base = getattr(self, "_base", None) or self.desc
+        self._base = base
+        self.desc, self.total, self.done, self.t0 = f"{base} {name}", total, 0, time.perf_counter()
+        if not self.quiet and _isatty(self.stream):
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=total, desc=self.desc, unit=self.unit, file=self.stream,
+                             leave=True, dynamic_ncols=True)
+
     def step(self, best: float | None = None, note: str | None = None) -> None:
         """One more step done."""
         self(self.done + 1, None, best, note)
@@ -105,6 +118,9 @@ class Progress:
         if self._compiles is not None:
             self._compiles.detach()
             self._compiles = None
+        self._close_bar()
+
+    def _close_bar(self) -> None:
         if self._bar is not None:
             self._bar.close()
             self._bar = None

@@ -180,7 +180,11 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
             progress(1, 1, sol.objective if sol.success else float("nan"))
     if checks and spec.kind in HOLD_KINDS:
         sol = _keep_in_box(built, sol, {**options, "check_points": checks})
+    if progress is not None and hasattr(progress, "phase"):
+        progress.phase("check", 1)          # the full-model re-simulation (outcome)
     out = outcome(built, sol, method=sol.method, intervals=intervals, degree=degree, starts=starts)
+    if progress is not None and hasattr(progress, "phase"):
+        progress(1, 1)
     out.record["analytic_starts"] = seeded
     out.record["options"]["check_points"] = checks
     return out

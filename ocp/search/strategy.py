@@ -241,7 +241,9 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
         for a finer grid (:meth:`ScreenGrid.finer`), the screen starts again on it (twice at
         most; the record's ``regrids`` lists the grids).
     progress : callable, optional
-        ``progress(done, total, best)`` after every screened start (`total` is ``max_starts``).
+        ``progress(done, total, best)`` after every screened start (`total` is ``max_starts``,
+        the most the screen may run). A display with a ``phase(name, total)`` method is told
+        each phase ("screen", "hops", "polish", "finish") and then counts that phase's tasks.
     **options
         Transcription and solve options of the polish and the result.
 
@@ -296,9 +298,25 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
         if progress is not None:
             progress(run.index + 1, config.max_starts, best_so_far[0] if math.isfinite(best_so_far[0]) else None)
 
+    def phase(name: str, total: int):
+        """A new phase on a progress display that shows phases (a ``phase`` method); a counter
+        ``on_result`` for its tasks."""
+        if progress is not None and hasattr(progress, "phase"):
+            progress.phase(name, total)
+        count = [0]
+
+        def on_result(run):
+            count[0] += 1
+            if run.success:
+                best_so_far[0] = min(best_so_far[0], run.objective)
+            if progress is not None and hasattr(progress, "phase"):
+                progress(count[0], total, best_so_far[0] if math.isfinite(best_so_far[0]) else None)
+        return on_result
+
     t_build += prepare(work, mesh)
     pool = Pool(jobs, runs.setup, (make_problem, make_start))
     try:
+        phase("screen", config.max_starts)
         while True:
             screened, evidence, cut, layout = _screen(pool, work, mesh, config, jobs, t0, report, finer)
             if layout is None:
@@ -306,6 +324,7 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
             mesh = layout[0]
             work = runs.Work(method, work.options, {**work.screen_options, "substeps": layout[1]})
             best_so_far[0] = math.inf
+            phase(f"screen on N = {layout[0]}", config.max_starts)
             t_build += prepare(work, mesh)
         t_screen = time.monotonic()
         groups = cluster(objectives(screened), config.distinct)
@@ -313,13 +332,14 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
         chain_work = None if config.max_hop_work is None else config.max_hop_work // max(len(hop_from), 1)
         hopped = pool.map_within(runs.hop, [(work, i, screened[i], mesh, config.hops, config.seed,
                                              config.patience, chain_work)
-                                            for i in hop_from], None, len(hop_from), jobs)
+                                            for i in hop_from], None, len(hop_from), jobs,
+                                 phase("hops", len(hop_from)) if hop_from else None)
         t_hop = time.monotonic()
         candidates = screened + hopped        # hop j is candidate len(screened) + j
         values = objectives(candidates)
         groups = cluster(values, config.distinct)
         heads = _polish_heads(values, groups, config)
-        polished = _polish(pool, work, candidates, heads, mesh, config, jobs)
+        polished = _polish(pool, work, candidates, heads, mesh, config, jobs, phase)
     finally:
         pool.close()
     t_polish = time.monotonic()
@@ -374,14 +394,15 @@ def _polish_heads(values, groups, config: Search) -> list[int]:
             if values[g[0]] <= low + config.polish_within * max(1.0, abs(low))]
 
 
-def _polish(pool, work, candidates, heads, mesh, config: Search, jobs: int) -> list:
+def _polish(pool, work, candidates, heads, mesh, config: Search, jobs: int, phase) -> list:
     """Refine the candidates `heads`: `first_passes` passes each, then the `finish` lowest to
     `max_passes` (the later passes, on the finest meshes, cost the most and rarely reorder)."""
     staged = config.finish is not None and config.max_passes > config.first_passes and len(heads) > config.finish
     first = dict(tol=config.tol, max_passes=config.first_passes if staged else config.max_passes,
                  switches=config.switches)
     polished = pool.map_within(runs.polish, [(work, i, candidates[i], candidates[i].mesh or mesh, first)
-                                             for i in heads], None, len(heads), jobs)
+                                             for i in heads], None, len(heads), jobs,
+                               phase("polish", len(heads)))
     if not staged:
         return polished
     pv = objectives(polished)
@@ -390,7 +411,8 @@ def _polish(pool, work, candidates, heads, mesh, config: Search, jobs: int) -> l
     # before splitting it: the passes of stage 1's mesh are not repeated
     rest = dict(first, max_passes=config.max_passes - config.first_passes + 1)
     more = pool.map_within(runs.polish, [(work, heads[j], polished[j], polished[j].mesh, rest)
-                                         for j in best], None, len(best), jobs)
+                                         for j in best], None, len(best), jobs,
+                           phase("finish", len(best)))
     for j, run in zip(best, more):
         if run.success:          # a failed continuation keeps the candidate's stage 1
             run.history = (polished[j].history or []) + (run.history or [])[1:]

@@ -47,12 +47,17 @@ def _solve(tmp_path, *extra):
                           capture_output=True, text=True, timeout=300)
 
 
-def test_solve_multistart_reports_each_start_without_carriage_returns_in_a_pipe(tmp_path):
+def test_solve_reports_each_phase_and_start_without_carriage_returns_in_a_pipe(tmp_path):
     run = _solve(tmp_path)
     assert run.returncode in (0, 1), run.stderr
     assert "\r" not in run.stderr
-    lines = [line for line in run.stderr.splitlines() if line.startswith("transfer-circle starts:")]
-    assert [line.split()[2] for line in lines] == ["1/2", "2/2"]
+    lines = run.stderr.splitlines()
+    screen = [line.split()[3] for line in lines if line.startswith("transfer-circle starts screen:")]
+    assert screen == ["1/200", "2/200"]            # the most the screen may run: a fixed total
+    phases = [line.split(":")[0].split(" ", 2)[2] for line in lines if line.startswith("transfer-circle starts ")]
+    order = list(dict.fromkeys(phases))
+    assert order[0] == "screen" and order[-2:] == ["check", "write and plot"]
+    assert set(order) <= {"screen", "hops", "polish", "finish", "check", "write and plot"}
 
 
 def test_solve_quiet_prints_no_progress(tmp_path):

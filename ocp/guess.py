@@ -9,14 +9,12 @@ transcription has the same grid.
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass, replace
 from typing import Callable, Optional
 
 import casadi as ca
 import numpy as np
-from scipy.integrate import solve_ivp
-
+from .integrators import IntegrationFailed, dop853, rk4, rk4_steps
 from .numeric import numeric
 
 __all__ = ["Guess", "linear_guess", "simulate_guess", "from_solution", "perturb",
@@ -132,11 +130,7 @@ def target_miss(problem, u, steps: int = 32) -> float:
     h, x = _horizon(problem) / steps, x0.copy()
     with np.errstate(all="ignore"):
         for _ in range(steps):
-            k1 = f(x, u, p)
-            k2 = f(x + 0.5 * h * k1, u, p)
-            k3 = f(x + 0.5 * h * k2, u, p)
-            k4 = f(x + h * k3, u, p)
-            x = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+            x = rk4(lambda y: f(y, u, p), x, h)
             if not np.all(np.isfinite(x)):
                 return float("inf")
         finite = np.concatenate([x0, lo[np.isfinite(lo)], hi[np.isfinite(hi)]])
@@ -262,39 +256,13 @@ def linear_guess(problem, tf: Optional[float] = None, u=None) -> Guess:
     return Guess(state, control, tf)
 
 
-_RK4: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
-def _rk4_accumulator(problem, steps: int) -> ca.Function:
-    """``(x0, U[nu, steps], H[1, steps], P[np, steps], T[1, steps]) -> X[nx, steps]``: `steps`
-    classical RK4 steps of the dynamics (one CasADi mapaccum, cached per problem and count)."""
-    cache = _RK4.setdefault(problem, {})
-    if steps not in cache:
-        if "step" not in cache:
-            dyn = problem.dynamics
-            x, u = ca.SX.sym("x", problem.nx), ca.SX.sym("u", problem.nu)
-            h, p, t = ca.SX.sym("h"), ca.SX.sym("p", problem.n_p), ca.SX.sym("t")
-            timed = dyn.n_in() == 4
-
-            def f(xs, ts):
-                return dyn(xs, u, p, ts) if timed else dyn(xs, u, p)
-            k1 = f(x, t)
-            k2 = f(x + h / 2 * k1, t + h / 2)
-            k3 = f(x + h / 2 * k2, t + h / 2)
-            k4 = f(x + h * k3, t + h)
-            cache["step"] = ca.Function("rk4_step", [x, u, h, p, t],
-                                        [x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
-        cache[steps] = cache["step"].mapaccum("rk4_steps", steps)
-    return cache[steps]
-
-
 def _fixed_step(problem, control, tf: float, x0: np.ndarray, steps: int):
     """States at ``linspace(0, tf, steps + 1)`` under `control` sampled at the step midpoints."""
     tk = np.linspace(0.0, tf, steps + 1)
     h = tf / steps
     U = np.column_stack([np.asarray(control(t + h / 2), dtype=float).ravel() for t in tk[:-1]])
     P = np.tile(np.asarray(problem.p, float).reshape(-1, 1), (1, steps))
-    X = np.asarray(_rk4_accumulator(problem, steps)(x0, U, np.full((1, steps), h), P, tk[None, :-1]))
+    X = np.asarray(rk4_steps(problem, steps)(x0, U, np.full((1, steps), h), P))
     X = np.column_stack([x0, X]).T
     if not np.all(np.isfinite(X)):
         raise ValueError("simulation of the control guess: non-finite states")
@@ -343,16 +311,10 @@ def simulate_guess(problem, control: Callable[[float], np.ndarray], tf: Optional
         return Guess(fixed_state, control_array, tf)
 
     f, p = numeric(problem.dynamics), problem.p
-
-    def rhs(t, x):
-        dx = f(x, control(t), p)
-        if not np.all(np.isfinite(dx)):   # DOP853 would shrink its step forever on NaN
-            raise ValueError(f"simulation of the control guess: non-finite dynamics at t = {t:.6g}")
-        return dx
-
-    sim = solve_ivp(rhs, (0.0, tf), x0, method="DOP853", rtol=rtol, atol=atol, dense_output=True)
-    if sim.status != 0:
-        raise ValueError(f"simulation of the control guess failed: {sim.message}")
+    try:
+        sim = dop853(lambda t, x: f(x, control(t), p), x0, 0.0, tf, rtol, atol, dense=True)
+    except IntegrationFailed as err:
+        raise ValueError(f"simulation of the control guess: {err}") from None
 
     def state(t):
         return sim.sol(np.clip(_as_times(t), 0.0, tf)).T

@@ -1,12 +1,12 @@
-"""Independent verification: re-simulate the piecewise-constant controls with scipy."""
+"""Independent verification: re-simulate the solution's controls with DOP853 (:mod:`ocp.integrators`)."""
 
 from __future__ import annotations
 
 from typing import Any, Dict
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
+from .integrators import IntegrationFailed, dop853
 from .numeric import numeric
 
 __all__ = ["verify", "simulate_interval"]
@@ -18,41 +18,25 @@ RTOL, ATOL = 1e-10, 1e-12
 RHS_CALLS_PER_INTERVAL = 3000
 
 
-class NotFinite(Exception):
-    pass
-
-
 def simulate_interval(problem, x_start, u, t0, t1, rtol=RTOL, atol=ATOL, dynamics=None,
                       budget=None) -> np.ndarray:
-    """State at `t1` from `x_start` at `t0` under the control `u` (DOP853): a constant
-    vector, or a callable ``u(t) -> (nu,)``.
+    """State at `t1` from `x_start` at `t0` under the control `u` (DOP853,
+    :func:`ocp.integrators.dop853`): a constant vector, or a callable ``u(t) -> (nu,)``.
 
     `dynamics`: ``numeric(problem.dynamics)`` when the caller has one already. `budget`: a
     one-element list of right-hand-side evaluations left (shared between calls, decremented);
-    when it runs out the result is NaN.
+    when it runs out the result is NaN, as it is for non-finite dynamics or a failed integration.
     """
     f, p = dynamics or numeric(problem.dynamics), problem.p
     u = u if callable(u) else np.asarray(u, dtype=float)
-
-    def rhs(_t, x):
-        if budget is not None:
-            budget[0] -= 1
-            if budget[0] < 0:
-                raise NotFinite
-        dx = f(x, u(_t) if callable(u) else u, p)
-        if not np.all(np.isfinite(dx)):   # DOP853 would shrink its step forever on NaN
-            raise NotFinite
-        return dx
-
     if t1 <= t0:
         return np.asarray(x_start, dtype=float)
     if not np.all(np.isfinite(x_start)):
         return np.full(np.size(x_start), np.nan)
     try:
-        sim = solve_ivp(rhs, (t0, t1), x_start, method="DOP853", rtol=rtol, atol=atol)
-    except NotFinite:
-        return np.full(np.size(x_start), np.nan)
-    if sim.status != 0:
+        sim = dop853(lambda t, x: f(x, u(t) if callable(u) else u, p), x_start, t0, t1, rtol, atol,
+                     budget)
+    except IntegrationFailed:
         return np.full(np.size(x_start), np.nan)
     return sim.y[:, -1]
 

@@ -5,35 +5,11 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from ..integrators import rk4_step
 from ..numeric import numeric
 from .base import Transcription
 
-__all__ = ["MultipleShooting", "rk4_step"]
-
-
-def rk4_step(problem) -> ca.Function:
-    """One classical RK4 step of the dynamics augmented with the Lagrange quadrature.
-
-    Returns
-    -------
-    casadi.Function
-        ``(x, u, p, dt) -> (x_next, q)`` where ``q`` approximates the integral
-        of the Lagrange integrand over the step.
-    """
-    nx, nu, n_p = problem.nx, problem.nu, problem.n_p
-    x, u, p, dt = ca.MX.sym("x", nx), ca.MX.sym("u", nu), ca.MX.sym("p", n_p), ca.MX.sym("dt")
-
-    def rhs(state):
-        return ca.vertcat(problem.dynamics(state[:nx], u, p), problem.lagrange(state[:nx], u, p))
-
-    y = ca.vertcat(x, 0)
-    k1 = rhs(y)
-    k2 = rhs(y + dt / 2 * k1)
-    k3 = rhs(y + dt / 2 * k2)
-    k4 = rhs(y + dt * k3)
-    y_next = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return ca.Function("rk4_step", [x, u, p, dt], [y_next[:nx], y_next[nx]],
-                       ["x", "u", "p", "dt"], ["x_next", "q"])
+__all__ = ["MultipleShooting"]
 
 
 class MultipleShooting(Transcription):

@@ -8,7 +8,7 @@ from fluid_ocp import ocp
 from fluid_ocp.ocp import OCP
 from fluid_ocp.ocp.guess import simulate_guess
 from fluid_ocp.ocp.layout import Layout
-from fluid_ocp.ocp.transcriptions.shooting import rk4_step
+from fluid_ocp.ocp.integrators import rk4_step
 from ocp_cases import (METHODS, brachistochrone, double_integrator_dynamics, forced_pendulum,
                        min_time_double_integrator)
 

@@ -15,6 +15,7 @@ import casadi as ca
 import numpy as np
 
 from fluid_ocp.ocp import OCP
+from fluid_ocp.ocp.solvers.ipopt import nlpsol
 from fluid_ocp.ocp.transcriptions.registry import make_transcription
 
 __all__ = ["benchmark_problem", "build_seconds", "fit_exponent", "benchmark", "main"]
@@ -37,7 +38,7 @@ def build_seconds(problem: OCP, method: str, intervals: int, repeat: int = 2, **
     best = np.inf
     for _ in range(repeat):
         start = time.perf_counter()
-        make_transcription(problem, method, intervals, **options).solver({"print_level": 0, "sb": "yes"})
+        nlpsol(make_transcription(problem, method, intervals, **options), {"print_level": 0, "sb": "yes"})
         best = min(best, time.perf_counter() - start)
     return float(best)
 

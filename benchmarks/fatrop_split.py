@@ -68,11 +68,11 @@ def grid(problem, guess, intervals, repeats, fatrop_derivatives="structured"):
     results = {nlp: [] for nlp in NLPS}
     for n in intervals:
         tr = ocp.make_transcription(problem, "multiple-shooting", n, substeps=1, compile=True)
-        tr.fatrop_derivatives = fatrop_derivatives          # read by ocp.fatrop
         runs = {nlp: [] for nlp in NLPS}
         for _ in range(repeats):
             for nlp in NLPS:                      # interleaved
-                runs[nlp].append(split(tr.solve(guess, nlp=nlp, verify=False)))
+                options = ocp.SolverOptions(nlp=nlp, verify=False, fatrop_derivatives=fatrop_derivatives)
+                runs[nlp].append(split(tr.solve(guess, solver=options)))
         for nlp in NLPS:
             r = median_split(runs[nlp])
             results[nlp].append(r)
@@ -132,7 +132,7 @@ def sweep(points, sqp=False):
                 from sqp_hpipm import solve_sqp   # noqa: E402  (benchmarks/sqp_hpipm.py)
                 sol = solve_sqp(tr, start)
             else:
-                sol = tr.solve(start, nlp=kind, verify=False)
+                sol = tr.solve(start, solver=ocp.SolverOptions(nlp=kind, verify=False))
             iters.append(sol.stats["iterations"])
             changes.append(active_changes(tr, guess.w, sol.w) if guess is not None and sol.success
                            else None)

@@ -32,7 +32,7 @@ def measure(problem, guess, intervals, substeps, repeats, ipopt):
                                 compile=True)
     rows = []
     for _ in range(repeats):
-        sol = tr.solve(guess, ipopt=ipopt, verify=False)
+        sol = tr.solve(guess, solver=ocp.SolverOptions(ipopt=ipopt, verify=False))
         st, it = sol.stats, max(sol.stats["iterations"], 1)
         rows.append({"iterations": st["iterations"], "objective": sol.objective,
                      "total": 1e3 * st["t_solve"] / it, "eval": 1e3 * st["t_eval"] / it,

@@ -26,7 +26,7 @@ import numpy as np
 
 from fluid_ocp.ocp.transcriptions.collocation import collocation_scheme
 from fluid_ocp.ocp.guess import linear_guess
-from fluid_ocp.ocp.transcriptions.base import LINEAR_SOLVER  # the engine's MUMPS setting, for equal options
+from fluid_ocp.ocp.solvers.ipopt import LINEAR_SOLVER  # the engine's MUMPS setting, for equal options
 
 DETECT_SIMPLE_BOUNDS = True
 
@@ -182,7 +182,7 @@ def main(argv=None) -> int:
             cpu = time.process_time()
             tr = ocp.make_transcription(built.problem, args.method, args.intervals, degree=sv["degree"],
                                         scheme=sv["scheme"], substeps=args.substeps, compile=True)
-            sol = tr.solve(built.guess, ipopt=ipopt, verify=False, nlp=nlp)
+            sol = tr.solve(built.guess, solver=ocp.SolverOptions(ipopt=ipopt, verify=False, nlp=nlp))
             cpu = time.process_time() - cpu
             t_proc = sol.stats["t_proc"]
             runs[nlp].append((sol.objective, sol.stats["iterations"], cpu, float(t_proc["t_proc_total"]),

@@ -13,7 +13,7 @@ import casadi as ca
 import numpy as np
 
 from fluid_ocp.ocp.guess import linear_guess
-from fluid_ocp.ocp.transcriptions.base import LINEAR_SOLVER  # the engine's MUMPS setting, for equal options
+from fluid_ocp.ocp.solvers.ipopt import LINEAR_SOLVER  # the engine's MUMPS setting, for equal options
 
 
 def available() -> str | None:

@@ -49,8 +49,8 @@ def child(args) -> None:
     built = build(with_body(spec, *args.body) if args.body else spec)
     tr = ocp.make_transcription(built.problem, args.method, args.intervals, substeps=args.substeps,
                                 degree=spec.solver["degree"], compile=True)
-    sol = tr.solve(built.guess, nlp=args.nlp[0], verify=False,
-                   ipopt={"max_iter": spec.solver["max_iter"]})
+    sol = tr.solve(built.guess, solver=ocp.SolverOptions(nlp=args.nlp[0], verify=False,
+                                                         ipopt={"max_iter": spec.solver["max_iter"]}))
     print(json.dumps({"iterations": sol.stats["iterations"], "objective": sol.objective,
                       "status": sol.status}))
 

@@ -7,11 +7,17 @@ Hessian is the exact one of CasADi's AD (convexified by sqpmethod's regularizati
 from __future__ import annotations
 
 import time
+import weakref
 
 import casadi as ca
 import numpy as np
 
+from fluid_ocp.ocp.solvers.base import RawResult
 from fluid_ocp.ocp.solvers.fatrop import StageNLP
+
+#: per transcription: its stage NLP (differentiated by AD) and the solvers by settings, kept
+#: here (the engine's solvers keep theirs in Transcription.prepared)
+_STATE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
 def solve_sqp(tr, guess, max_iter=100, convexify="regularize"):
@@ -20,15 +26,15 @@ def solve_sqp(tr, guess, max_iter=100, convexify="regularize"):
     `convexify`: sqpmethod's ``convexify_strategy`` ("regularize", "eigen-clip", ...; on the
     stage layout the Hessian is block diagonal by stage, so eigen-clip works stage by stage).
     """
-    stage = getattr(tr, "_stage_sqp", None) or StageNLP(tr, "casadi")   # differentiated by AD
-    tr._stage_sqp = stage
+    state = _STATE.setdefault(tr, {})
+    stage = state.get("stage") or StageNLP(tr, "casadi")   # differentiated by AD
+    state["stage"] = stage
     key = (convexify, max_iter)
-    solver = getattr(tr, "_sqp_hpipm", {}).get(key)
+    solver = state.get(key)
     if solver is None:
         qp = {"N": tr.intervals, "nx": stage.nx, "nu": stage.nu, "ng": stage.ng,
               "hpipm": {"iter_max": 100, "warm_start": 0}, "error_on_fail": False}
-        tr._sqp_hpipm = getattr(tr, "_sqp_hpipm", {})
-        solver = tr._sqp_hpipm[key] = ca.nlpsol("sqp_hpipm", "sqpmethod", stage.nlp, {
+        solver = state[key] = ca.nlpsol("sqp_hpipm", "sqpmethod", stage.nlp, {
             "qpsol": "hpipm", "qpsol_options": qp, "max_iter": max_iter, "print_header": False,
             "print_iteration": False, "print_status": False, "print_time": False,
             "record_time": True, "error_on_fail": False, "convexify_strategy": convexify})
@@ -43,7 +49,8 @@ def solve_sqp(tr, guess, max_iter=100, convexify="regularize"):
         stats = dict(solver.stats())
         w, lx, lg = stage.to_engine(np.array(out["x"]).ravel(), np.array(out["lam_x"]).ravel(),
                                     np.array(out["lam_g"]).ravel(), tr.w_layout.size, tr.g_layout.size)
-        result = {"x": w, "f": float(out["f"]), "lam_x": lx, "lam_g": lg}
+        raw = RawResult(w, float(out["f"]), lx, lg, stats, time.perf_counter() - start)
     except RuntimeError as err:
-        result, stats = None, {"return_status": f"exception: {str(err).splitlines()[-1]}"}
-    return tr._make_solution(result, stats, w0, time.perf_counter() - start)
+        raw = RawResult.failed({"return_status": f"exception: {str(err).splitlines()[-1]}"},
+                               time.perf_counter() - start)
+    return tr._make_solution(raw, w0)

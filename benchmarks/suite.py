@@ -42,6 +42,7 @@ from fluid_ocp import ocp  # noqa: E402
 from fluid_ocp.problems.store import write_json_atomic  # noqa: E402
 from fluid_ocp.ocp.derivatives import codegen  # noqa: E402
 from fluid_ocp.ocp.guess import from_solution, linear_guess  # noqa: E402
+from fluid_ocp.ocp.solvers.ipopt import nlpsol  # noqa: E402
 from fluid_ocp.problems import load_problem  # noqa: E402
 from fluid_ocp.problems.build import build  # noqa: E402
 
@@ -93,7 +94,7 @@ def run_project(problem, guess, case, ipopt, engine, keep=False, nlp="ipopt") ->
     start = time.perf_counter()
     tr = ocp.make_transcription(problem, case["method"], case["intervals"], degree=case["degree"],
                                 scheme=case["scheme"], substeps=case["substeps"], **engine)
-    sol = tr.solve(guess, ipopt=ipopt, verify=False, nlp=nlp)
+    sol = tr.solve(guess, solver=ocp.SolverOptions(ipopt=ipopt, verify=False, nlp=nlp))
     wall = time.perf_counter() - start
     solve = float(sol.stats["t_solve"])
     return {"objective": float(sol.objective), "iterations": int(sol.stats["iterations"]),
@@ -260,7 +261,7 @@ def build_scaling(intervals, repeats, engine, log, method="multiple-shooting") -
             start = time.perf_counter()
             tr = ocp.make_transcription(problem, method, n, substeps=case["substeps"], degree=case["degree"],
                                         scheme=case["scheme"], **engine)
-            tr.solver({"print_level": 0, "sb": "yes", "max_iter": case["max_iter"]})
+            nlpsol(tr, {"print_level": 0, "sb": "yes", "max_iter": case["max_iter"]})
             times.append(time.perf_counter() - start)
         seconds.append(statistics.median(times))
         log(f"  build {method} N={n}: {seconds[-1] * 1e3:.1f} ms")

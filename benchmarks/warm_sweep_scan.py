@@ -7,7 +7,7 @@ Run: python benchmarks/warm_sweep_scan.py [--problem transfer-circle] [--gamma -
 The chain of ``python benchmarks/fatrop_split.py --sweep``: multiple shooting with one RK4 step
 per interval, compiled kernels, the first point solved cold from the problem file's start and
 every later point from the previous point's solution (primal point and multipliers, the
-engine's IPOPT warm start ``ocp.transcriptions.base.WARM_START`` updated by each ``--ipopt`` JSON
+engine's IPOPT warm start ``ocp.solvers.ipopt.WARM_START`` updated by each ``--ipopt`` JSON
 dictionary, ``{}`` = the defaults). For each predictor and option set it prints the IPOPT
 iterations per warm point (mean, median, max), the points solved, the sum of the objectives
 (a different sum: another branch was followed) and how the iterations go with the active-set
@@ -68,6 +68,7 @@ from fluid_ocp.problems import load_problem  # noqa: E402
 from fluid_ocp.problems.build import build  # noqa: E402
 
 PREDICTORS = ("none", "tf", "secant", "newton")
+UNVERIFIED = ocp.SolverOptions(verify=False)
 #: |multiplier| above which a bound or inequality row counts as active in the Newton predictor
 ACTIVE_MULTIPLIER = 1e-6
 
@@ -172,10 +173,10 @@ def oracle(trs, cold, gammas):
     """The fewest iterations over ORACLE_GRID per warm point, from the default chain's starts."""
     guess, default, fewest, residuals = from_solution(cold), [], [], []
     for point, (_, tr) in enumerate(trs[1:], start=1):
-        ref = tr.solve(guess, verify=False)
+        ref = tr.solve(guess, solver=UNVERIFIED)
         best, best_key = ref.stats["iterations"] if ref.success else np.inf, "default"
         for key, options in oracle_settings():
-            sol = tr.solve(guess, verify=False, ipopt=options)
+            sol = tr.solve(guess, solver=ocp.SolverOptions(verify=False, ipopt=options))
             if (sol.success and ref.success and sol.objective <= ref.objective * (1 + 1e-6)
                     and sol.stats["iterations"] < best):
                 best, best_key = sol.stats["iterations"], key
@@ -221,8 +222,8 @@ def chain(trs, cold, kind, ipopt, trace=None, full_model=False):
     iterations, objectives, statuses, changes, notes = [], [], [], [], []
     for point, (built, tr) in enumerate(trs[1:], start=1):
         loud = point == trace
-        sol = tr.solve(predict(kind, tr, guess, before), verify=False, verbose=loud,
-                       ipopt={**ipopt, **({"print_level": 5} if loud else {})})
+        sol = tr.solve(predict(kind, tr, guess, before), solver=ocp.SolverOptions(
+            verify=False, verbose=loud, ipopt={**ipopt, **({"print_level": 5} if loud else {})}))
         iterations.append(sol.stats["iterations"])
         objectives.append(sol.objective)
         statuses.append(sol.status)
@@ -271,7 +272,7 @@ def sqp_points(trs, cold, qpsol, convexify, points):
         start = time.perf_counter()
         status, iterations, objective = sqp_solve(tr, guess, qpsol, convexify)
         seconds = time.perf_counter() - start
-        ref = tr.solve(guess, verify=False)
+        ref = tr.solve(guess, solver=UNVERIFIED)
         print(f"  sqp {qpsol}:{convexify}, warm point {point}: {status}, {iterations} "
               f"iterations, objective {objective:.6f}, {seconds:.2f} s wall (with building the "
               f"solver); IPOPT {ref.objective:.6f} in {ref.stats['iterations']}, "
@@ -308,7 +309,7 @@ def main(argv=None):
     start, stop, count = args.gamma.split(":")
     gammas = np.linspace(float(start), float(stop), int(count))
     trs = transcriptions(args.problem, gammas, args.intervals)
-    cold = trs[0][1].solve(trs[0][0].guess, verify=False)
+    cold = trs[0][1].solve(trs[0][0].guess, solver=UNVERIFIED)
     print(f"{args.problem}, Gamma {args.gamma}, N = {args.intervals}, one RK4 step; first point "
           f"cold: {cold.status}, {cold.objective:.6f} in {cold.stats['iterations']} iterations")
     if args.oracle:

@@ -14,6 +14,7 @@ from .search.multistart import multistart
 from .search.refine import refine
 from .search.retry import solve_with_retries
 from .solution import STATUS, Solution, map_status
+from .solvers.registry import SOLVERS, SolverOptions
 from .transcriptions.base import Transcription
 from .transcriptions.collocation import CollocationScheme, DirectCollocation, collocation_scheme
 from .transcriptions.registry import TRANSCRIPTIONS, make_transcription, solve_single
@@ -24,7 +25,7 @@ __version__ = package_version()
 
 __all__ = [
     "OCP", "Mesh", "Guess", "Solution", "Transcription", "MultipleShooting",
-    "DirectCollocation", "CollocationScheme", "TRANSCRIPTIONS", "STATUS",
+    "DirectCollocation", "CollocationScheme", "TRANSCRIPTIONS", "SOLVERS", "SolverOptions", "STATUS",
     "solve", "solve_single", "make_transcription", "refine", "multistart", "verify",
     "linear_guess", "simulate_guess", "from_solution", "perturb", "collocation_scheme",
     "map_status", "solve_with_retries", "default_control", "estimate_tf",

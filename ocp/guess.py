@@ -329,7 +329,7 @@ def from_solution(solution, multipliers: bool = True) -> Guess:
     ----------
     solution : Solution
     multipliers : bool
-        Keep the multipliers (an IPOPT warm start, :data:`ocp.transcriptions.base.WARM_START`, when
+        Keep the multipliers (an IPOPT warm start, :data:`ocp.solvers.ipopt.WARM_START`, when
         the grid is the same), also for continuation in a parameter: on the 21-point Gamma
         sweep of transfer-circle the neighbour's primal-dual point takes 23.6 iterations per
         point (``python benchmarks/fatrop_split.py --intervals --sweep 21``); False: IPOPT

@@ -18,11 +18,11 @@ from pathlib import Path
 
 from fluid_ocp.models.curves import CurveError, Shell, from_dict as curve_from_dict
 from fluid_ocp.models.parameters import NAMES, ParameterError, Parameters, named
+# solver.nlp: the engine's registry of NLP solvers, read at every check
+from fluid_ocp.ocp.solvers.registry import SOLVERS
 
 KINDS = ("transfer", "hold", "hold-longest")
 METHODS = ("multiple-shooting", "collocation")
-# solver.nlp: ocp.transcriptions.base.NLP_SOLVERS
-NLP_SOLVERS = ("ipopt", "fatrop")
 SCHEMES = ("legendre", "radau")
 
 
@@ -157,7 +157,7 @@ SCHEMA = {
                "substeps": (integer(1, 100), False), "starts": (integer(1, 1000), False),
                "tf_min": (non_negative, False), "tf_max": (duration, False),
                "refine": (boolean, False), "refine_switches": (fraction, False),
-               "max_iter": (integer(1, 100000), False), "nlp": (choice(NLP_SOLVERS), False),
+               "max_iter": (integer(1, 100000), False), "nlp": (choice(SOLVERS), False),
                "seed": (integer(0, 2**31 - 1), False),
                "jobs": (integer(1, 256), False), "budget": (positive, False)},
 }

@@ -17,6 +17,7 @@ import numpy as np
 from ..guess import Guess, perturb
 from ..mesh import Mesh
 from ..solution import Solution
+from ..solvers.registry import SolverOptions
 from ..transcriptions.registry import make_transcription, split_options
 from .refine import refine
 
@@ -133,7 +134,7 @@ def screen(work: Work, index: int, mesh) -> Run:
     try:
         guess = _PROCESS["make_start"](_PROCESS["problem"], index)
         _, run = split_options(work.screen)
-        sol = _transcription(work, mesh).solve(guess, **{**run, "verify": False})
+        sol = _transcription(work, mesh).solve(guess, solver=SolverOptions(**{**run, "verify": False}))
         return as_run(index, sol, time.perf_counter() - start)
     except Exception as exc:         # a start that cannot even be simulated is a failed run
         return _failed(index, start, exc)
@@ -163,7 +164,7 @@ def hop(work: Work, index: int, screened: Run, mesh, hops: int, seed: int,
         try:
             guess = perturb(incumbent.guess(), rng, HOP_SCALES[k % len(HOP_SCALES)],
                             _PROCESS["problem"].tf_bounds, knots=int(rng.integers(4, 25)))
-            sol = tr.solve(guess, **{**run, "verify": False})
+            sol = tr.solve(guess, solver=SolverOptions(**{**run, "verify": False}))
         except Exception:                 # a perturbation that cannot be solved is a failed hop
             continue
         spent += int(sol.stats.get("iterations", 0)) * tr.intervals

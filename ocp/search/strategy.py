@@ -28,6 +28,7 @@ import numpy as np
 
 from ..mesh import Mesh
 from ..solution import Solution
+from ..solvers.registry import SolverOptions
 from ..transcriptions.registry import make_transcription, split_options
 from . import runs
 from .cluster import SAME_OPTIMUM, cluster, objectives
@@ -407,4 +408,4 @@ def _answer(problem, work: runs.Work, winner: runs.Run, mesh) -> Solution:
         tr = make_transcription(problem, work.method, winner.mesh or mesh, **build)
         return tr.revive(winner.solution)
     tr = make_transcription(problem, work.method, winner.mesh or mesh, **build)
-    return tr.solve(winner.guess() if winner.t is not None else None, **run)
+    return tr.solve(winner.guess() if winner.t is not None else None, solver=SolverOptions(**run))

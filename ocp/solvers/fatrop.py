@@ -29,7 +29,8 @@ from __future__ import annotations
 import hashlib
 import time
 import warnings
-from typing import Dict, Optional
+from dataclasses import dataclass, field
+from typing import Dict, Mapping, Optional
 
 import casadi as ca
 import numpy as np
@@ -37,9 +38,10 @@ import numpy as np
 from ..derivatives import codegen
 from ..derivatives.stage import stage_derivatives
 from ..interrupt import interruptible
+from .base import NLPSolver, RawResult, Start
 
-__all__ = ["StageNLP", "FATROP_STATUS", "fatrop_status", "solve", "UnsupportedStructure",
-           "OPTION_NAMES"]
+__all__ = ["Fatrop", "FatropState", "StageNLP", "FATROP_STATUS", "fatrop_status",
+           "UnsupportedStructure", "OPTION_NAMES", "DERIVATIVES"]
 
 #: fatrop ``return_flag`` -> engine status (1 means "stopped"; see :func:`fatrop_status`).
 FATROP_STATUS = {0: "solved"}
@@ -58,11 +60,11 @@ DEFAULT_MAX_ITER = 3000
 WARM_START = {"mu_init": 1e-4, "bound_push": 1e-8}
 
 
-#: How fatrop's derivatives are formed: "structured" (the interval's own Jacobian and Hessian
-#: scattered into the stage layout, :mod:`ocp.derivatives.stage`) or "casadi" (CasADi's AD of
-#: the stage NLP's graph, over the compiled kernel with its derivatives when compiled). A
-#: transcription's attribute ``fatrop_derivatives`` overrides it.
-DERIVATIVES = "structured"
+#: How fatrop's derivatives may be formed (``SolverOptions.fatrop_derivatives``, the first the
+#: default): "structured" (the interval's own Jacobian and Hessian scattered into the stage
+#: layout, :mod:`ocp.derivatives.stage`) or "casadi" (CasADi's AD of the stage NLP's graph, over
+#: the compiled kernel with its derivatives when compiled).
+DERIVATIVES = ("structured", "casadi")
 
 
 class UnsupportedStructure(ValueError):
@@ -137,8 +139,8 @@ class StageNLP:
     ----------
     transcription : Transcription
     derivatives : {"structured", "casadi"}, optional
-        How fatrop's derivatives will be formed (default: the transcription's
-        ``fatrop_derivatives``, else :data:`DERIVATIVES`). With "structured" (when the stage
+        How fatrop's derivatives will be formed (:data:`DERIVATIVES`, default the first). With
+        "structured" (when the stage
         derivatives apply, :attr:`structured`) the graph only gives values: its kernel is the
         transcription's own, compiled when it compiles, and nobody differentiates it; with
         "casadi" CasADi's AD differentiates this graph, over the kernel compiled with its own
@@ -175,7 +177,7 @@ class StageNLP:
         pr, n = tr.problem, tr.intervals
         self.transcription = tr
         bnd_at_start = self._check(pr)
-        self.derivatives = derivatives or getattr(tr, "fatrop_derivatives", DERIVATIVES)
+        self.derivatives = derivatives or DERIVATIVES[0]
         self.structured = (self.derivatives == "structured" and tr.local is not None
                            and not self.end_tf_mismatch)
         nx, nu, ntf = pr.nx, pr.nu, int(pr.free_time)
@@ -292,39 +294,8 @@ class StageNLP:
         return lx, lg
 
 
-def _solver(tr, options: dict, verbose: bool) -> ca.Function:
-    """The (cached) fatrop solver of a transcription for the given fatrop options."""
-    mode = getattr(tr, "fatrop_derivatives", DERIVATIVES)
-    key = repr(("fatrop", sorted(options.items()), bool(verbose), mode))
-    if key not in tr._solvers:
-        start = time.perf_counter()
-        stage = getattr(tr, "_stage_nlp", None)
-        if stage is None or stage.derivatives != mode:
-            stage = tr._stage_nlp = StageNLP(tr, mode)
-            tr.__dict__.pop("_stage_derivatives", None)
-        nlp = stage.nlp
-        extra = {}
-        if mode == "structured":
-            if not hasattr(tr, "_stage_derivatives"):
-                tr._stage_derivatives = stage_derivatives(stage)
-            if tr._stage_derivatives is not None:
-                nlp, extra = tr._stage_derivatives.nlp, {"calc_lam_p": False}
-        opts = {**extra, "structure_detection": "manual", "N": tr.intervals,
-                "nx": stage.nx, "nu": stage.nu, "ng": stage.ng,
-                "fatrop": dict(options), "print_time": bool(verbose), "record_time": True,
-                "error_on_fail": False, "show_eval_warnings": bool(verbose)}
-        # CasADi's fatrop plugin takes no grad_f / jac_g / hess_lag options: its derivatives
-        # are CasADi's AD of the NLP it is given; "structured" gives it f and g through one
-        # function whose derivatives are the interval's own (ocp.derivatives.stage), "casadi"
-        # the stage graph itself (MX over the mapped kernel; expanding the whole NLP to SX
-        # evaluates no faster and takes 12 s to build at N = 100)
-        tr._solvers[key] = ca.nlpsol(tr.name.replace("-", "_") + "_fatrop", "fatrop", nlp, opts)
-        tr.build_seconds += time.perf_counter() - start
-    return tr._solvers[key]
-
-
-def fatrop_options(ipopt: Optional[dict], fatrop: Optional[dict], verbose: bool,
-                   warm: bool) -> Dict[str, object]:
+def fatrop_options(ipopt: Optional[Mapping[str, object]], fatrop: Optional[Mapping[str, object]],
+                   verbose: bool, warm: bool) -> Dict[str, object]:
     """fatrop options from the engine's IPOPT options (translated) and fatrop's own."""
     opts: Dict[str, object] = {"print_level": 5 if verbose else 0, "max_iter": DEFAULT_MAX_ITER}
     if warm:
@@ -336,53 +307,112 @@ def fatrop_options(ipopt: Optional[dict], fatrop: Optional[dict], verbose: bool,
     return opts
 
 
-def solve(tr, w0, lam_x0, lam_g0, ipopt=None, fatrop=None, verbose=False, max_seconds=None):
-    """Run fatrop on a transcription from an engine-layout start.
+@dataclass
+class FatropState:
+    """fatrop's state on one transcription: its stage NLP (for one derivatives mode at a
+    time), that NLP's stage derivatives, and fatrop's Functions, one per set of options.
 
-    Returns
-    -------
-    result : dict or None
-        ``{"x", "f", "lam_x", "lam_g"}`` in the engine's layout (None when fatrop raised).
-    stats : dict
-        fatrop's ``stats()`` with ``return_status`` (raw, "fatrop: <flag>") and ``status``
-        (the engine's string, :func:`fatrop_status`).
-    seconds : float
-
-    Notes
-    -----
-    `max_seconds` is accepted for the common signature and not enforced: fatrop has no time
-    limit.
+    Attributes
+    ----------
+    stage : StageNLP or None
+        The stage NLP of the last mode asked for (None before the first solve).
+    stage_derivatives : StageDerivatives or None
+        Its derivatives from the interval's (:func:`ocp.derivatives.stage.stage_derivatives`;
+        None with "casadi", or where they do not apply).
+    functions : dict
+        fatrop Functions by options and mode.
     """
-    warm = lam_x0 is not None and lam_g0 is not None
-    options = fatrop_options(ipopt, fatrop, verbose, warm)
-    try:
-        solver = _solver(tr, options, verbose)
-    except UnsupportedStructure as err:
-        return None, {"return_status": str(err), "status": "failed"}, 0.0
-    stage = tr._stage_nlp
-    if not np.all(np.isfinite(w0)):     # fatrop iterates on NaN values instead of stopping
-        return None, {"return_status": "fatrop: exception: non-finite start", "status": "failed"}, 0.0
-    x0, lbx, ubx, lbg, ubg = stage.to_stage(np.asarray(w0, float), tr.lbw, tr.ubw, tr.lbg, tr.ubg)
-    args = dict(x0=x0, p=tr.problem.p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
-    if warm:
-        args["lam_x0"], args["lam_g0"] = stage.lam_to_stage(np.asarray(lam_x0), np.asarray(lam_g0))
-    start = time.perf_counter()
-    try:
-        with interruptible():             # Ctrl-C stops the solver and raises here
-            out = solver(**args)
-        stats = dict(solver.stats())
-    except RuntimeError as err:        # fatrop raised (e.g. a singular start): a failed result
-        seconds = time.perf_counter() - start
-        return None, {"return_status": f"fatrop: exception: {str(err).splitlines()[-1]}",
-                      "status": "failed", "t_wall_total": seconds}, seconds
-    seconds = time.perf_counter() - start
-    flag = int(stats.get("return_status", -1))
-    iterations = int(stats.get("iter_count", 0))
-    stats["status"] = fatrop_status(flag, iterations, int(options["max_iter"]))
-    stats["return_status"] = f"fatrop: {flag} ({stats.get('unified_return_status', '')})"
-    x = np.array(out["x"]).ravel()
-    w, lam_x, lam_g = stage.to_engine(x, np.array(out["lam_x"]).ravel(), np.array(out["lam_g"]).ravel(),
-                                      tr.w_layout.size, tr.g_layout.size)
-    result = {"x": w, "f": float(out["f"]), "lam_x": lam_x, "lam_g": lam_g}
-    return result, stats, seconds
 
+    stage: Optional[StageNLP] = None
+    stage_derivatives: Optional[object] = None
+    functions: Dict[str, ca.Function] = field(default_factory=dict)
+
+    def function(self, tr, options: Dict[str, object], verbose: bool, mode: str) -> ca.Function:
+        """The fatrop Function of `tr` for fatrop options `options` and derivatives `mode`
+        (made once, then kept; the stage NLP is rebuilt when the mode changes).
+
+        Raises
+        ------
+        UnsupportedStructure
+            When the problem has no stage-wise layout.
+        """
+        key = repr(("fatrop", sorted(options.items()), bool(verbose), mode))
+        if key not in self.functions:
+            if self.stage is None or self.stage.derivatives != mode:
+                self.stage = StageNLP(tr, mode)
+                self.stage_derivatives = stage_derivatives(self.stage) if mode == "structured" else None
+            stage, nlp, extra = self.stage, self.stage.nlp, {}
+            if self.stage_derivatives is not None:
+                nlp, extra = self.stage_derivatives.nlp, {"calc_lam_p": False}
+            opts = {**extra, "structure_detection": "manual", "N": tr.intervals,
+                    "nx": stage.nx, "nu": stage.nu, "ng": stage.ng,
+                    "fatrop": dict(options), "print_time": bool(verbose), "record_time": True,
+                    "error_on_fail": False, "show_eval_warnings": bool(verbose)}
+            # CasADi's fatrop plugin takes no grad_f / jac_g / hess_lag options: its derivatives
+            # are CasADi's AD of the NLP it is given; "structured" gives it f and g through one
+            # function whose derivatives are the interval's own (ocp.derivatives.stage), "casadi"
+            # the stage graph itself (MX over the mapped kernel; expanding the whole NLP to SX
+            # evaluates no faster and takes 12 s to build at N = 100)
+            self.functions[key] = ca.nlpsol(tr.name.replace("-", "_") + "_fatrop", "fatrop", nlp, opts)
+        return self.functions[key]
+
+
+class Fatrop(NLPSolver):
+    """fatrop on the transcription's NLP laid out stage by stage (see the module docstring).
+
+    Options: ``SolverOptions.ipopt`` entries with a fatrop equivalent (:data:`OPTION_NAMES`)
+    and ``SolverOptions.fatrop`` (fatrop's own, passed through); ``fatrop_derivatives`` picks
+    how its derivatives are formed (:data:`DERIVATIVES`). Piecewise-constant controls only, and
+    no scaling. fatrop has no time limit: ``max_seconds`` is not enforced inside a fatrop run.
+    """
+
+    name = "fatrop"
+
+    def check(self, options) -> None:
+        if options.scaling:
+            raise ValueError("SolverOptions.scaling: fatrop (nlp='fatrop') takes no scaling")
+
+    def prepare(self, tr) -> FatropState:
+        if tr.n_controls != 1:
+            raise ValueError("nlp='fatrop' takes piecewise-constant controls (Discretization.controls "
+                             "'constant')")
+        return FatropState()
+
+    def solve(self, state: FatropState, tr, start: Start, options) -> RawResult:
+        """Run fatrop from an engine-layout start; the result in the engine's layout, with
+        ``stats["return_status"]`` "fatrop: <flag> (...)" and ``stats["status"]`` the engine's
+        (:func:`fatrop_status`)."""
+        fatrop = fatrop_options(options.ipopt, options.fatrop, options.verbose, start.warm)
+        tic = time.perf_counter()
+        try:
+            solver = state.function(tr, fatrop, options.verbose, options.fatrop_derivatives)
+        except UnsupportedStructure as err:
+            return RawResult.failed({"return_status": str(err), "status": "failed"})
+        built = time.perf_counter() - tic
+        stage = state.stage
+        if not np.all(np.isfinite(start.w0)):     # fatrop iterates on NaN values instead of stopping
+            return RawResult.failed({"return_status": "fatrop: exception: non-finite start",
+                                     "status": "failed"}, 0.0, built)
+        x0, lbx, ubx, lbg, ubg = stage.to_stage(np.asarray(start.w0, float), tr.lbw, tr.ubw, tr.lbg, tr.ubg)
+        args = dict(x0=x0, p=tr.problem.p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        if start.warm:
+            args["lam_x0"], args["lam_g0"] = stage.lam_to_stage(np.asarray(start.lam_x0),
+                                                                np.asarray(start.lam_g0))
+        tic = time.perf_counter()
+        try:
+            with interruptible():             # Ctrl-C stops the solver and raises here
+                out = solver(**args)
+            stats = dict(solver.stats())
+        except RuntimeError as err:        # fatrop raised (e.g. a singular start): a failed result
+            seconds = time.perf_counter() - tic
+            return RawResult.failed({"return_status": f"fatrop: exception: {str(err).splitlines()[-1]}",
+                                     "status": "failed", "t_wall_total": seconds}, seconds, built)
+        seconds = time.perf_counter() - tic
+        flag = int(stats.get("return_status", -1))
+        iterations = int(stats.get("iter_count", 0))
+        stats["status"] = fatrop_status(flag, iterations, int(fatrop["max_iter"]))
+        stats["return_status"] = f"fatrop: {flag} ({stats.get('unified_return_status', '')})"
+        x = np.array(out["x"]).ravel()
+        w, lam_x, lam_g = stage.to_engine(x, np.array(out["lam_x"]).ravel(), np.array(out["lam_g"]).ravel(),
+                                          tr.w_layout.size, tr.g_layout.size)
+        return RawResult(w, float(out["f"]), lam_x, lam_g, stats, seconds, built)

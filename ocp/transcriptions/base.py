@@ -29,24 +29,20 @@ from typing import Dict, Optional, Tuple
 import casadi as ca
 import numpy as np
 
-from ..derivatives.scaling import auto_scaling, scaled_problem
 from ..derivatives.structured import StructuredDerivatives, local_derivatives
 from ..guess import Guess, linear_guess
-from ..interrupt import interruptible
 from ..layout import Layout
 from ..mesh import Mesh
 from ..solution import Solution, map_status, status_message
-from ..solvers import fatrop as fatrop_backend
+from ..solvers.base import RawResult, Start
+from ..solvers.registry import SOLVERS, SolverOptions
 from ..verify import verify as verify_solution
 
-__all__ = ["Transcription", "DERIVATIVES", "NLP_SOLVERS", "default_compile", "compile_setting"]
+__all__ = ["Transcription", "DERIVATIVES", "default_compile", "compile_setting"]
 
 #: How IPOPT's derivatives are formed: from the interval's own derivatives ("structured",
 #: see :mod:`ocp.derivatives.structured`) or by CasADi's AD of the whole NLP ("casadi").
 DERIVATIVES = ("structured", "casadi")
-#: NLP solvers of :meth:`Transcription.solve`: IPOPT on the engine's layout, or fatrop on the
-#: same NLP laid out stage by stage (:mod:`ocp.solvers.fatrop`).
-NLP_SOLVERS = ("ipopt", "fatrop")
 
 
 def compile_setting() -> Optional[bool]:
@@ -61,41 +57,8 @@ def default_compile() -> bool:
     return compile_setting() is True
 
 
-#: Defaults that keep IPOPT silent (overridden by ``verbose`` or user options).
-QUIET = {"print_level": 0, "sb": "yes"}
-#: Linear-solver defaults (overridden by user options). MUMPS's default column permutation
-#: (ICNTL(6) = 7, automatic: here the weighted matching 5) and its scaling are computed from the
-#: VALUES of the first KKT matrix, in the symbolic analysis that IPOPT does once and reuses for
-#: every later factorization. At a guess where structurally nonzero derivatives vanish (a control
-#: at 0 entering through sin u, a state at 0 entering through x * tf) that matching is degenerate;
-#: MUMPS then reports every later KKT matrix "singular" (INFO(1) = -10, after growing its
-#: workspace: INFO(1) = -9) whatever regularization IPOPT adds, and IPOPT ends in
-#: "Restoration_Failed" after one iteration. Without the value-based permutation the
-#: factorization only depends on the sparsity, and scaling is recomputed per factorization.
-LINEAR_SOLVER = {"mumps_permuting_scaling": 0}
-#: IPOPT options for a warm start from a solution on the same grid (primal point and
-#: multipliers). The barrier starts at 1e-5 with the point and multipliers pushed 1e-6 inside
-#: their bounds, and mu is then chosen adaptively (Mehrotra's probing): a neighbour's active
-#: set is not this problem's, and a fixed tiny barrier (mu_init 1e-9, pushes 1e-9, the former
-#: setting) makes the interior point crawl along the bounds where it changes. On the 21-point
-#: Gamma sweep of transfer-circle (N = 50, one RK4 step, each point from the previous solution,
-#: ``python benchmarks/fatrop_split.py --intervals --sweep 21``): 23.6 iterations per warm point
-#: (median 18) today; an earlier session recorded 14.8 against 19.4 with the former setting and
-#: 30.6 from the primal point alone, which no longer reproduces (23.4 at f072cde).
-WARM_START = {
-    "warm_start_init_point": "yes",
-    "warm_start_bound_push": 1e-6,
-    "warm_start_bound_frac": 1e-6,
-    "warm_start_slack_bound_push": 1e-6,
-    "warm_start_slack_bound_frac": 1e-6,
-    "warm_start_mult_bound_push": 1e-6,
-    "mu_init": 1e-5,
-    "mu_strategy": "adaptive",
-}
-
-
 class Transcription:
-    """Direct transcription of an :class:`~ocp.problem.OCP` into an IPOPT NLP.
+    """Direct transcription of an :class:`~ocp.problem.OCP` into an NLP, and its solution.
 
     Parameters
     ----------
@@ -172,8 +135,8 @@ class Transcription:
         self._build_layouts()
         self._build_nlp()
         self._build_bounds()
-        # solvers and backends' prepared pieces (IPOPT by options, fatrop, the SQP's QP), by key
-        self._solvers: Dict[object, object] = {}
+        # each NLP solver's own state on this transcription, by solver name (see prepared)
+        self._prepared: Dict[str, object] = {}
         self._hamiltonian_function: Optional[ca.Function] = None
         self.build_seconds = time.perf_counter() - start
 
@@ -341,100 +304,46 @@ class Transcription:
             self._structured = StructuredDerivatives(self, self.local, self.threads)
         return self._structured
 
-    def solver(self, ipopt: Optional[dict] = None, verbose: bool = False,
-               scale: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> ca.Function:
-        """The IPOPT solver for the given options (cached; creation counts as build time).
-
-        `scale`: ``(d, e)`` variable and constraint scales (:mod:`ocp.derivatives.scaling`), or None.
-        """
-        ipopt = dict(ipopt or {})
-        key = repr((sorted(ipopt.items()), bool(verbose),
-                    None if scale is None else (scale[0].tobytes(), scale[1].tobytes())))
-        if key not in self._solvers:
+    def prepared(self, nlp: str) -> object:
+        """NLP solver `nlp`'s state on this transcription (its ``prepare``, made at the first
+        call and kept: the only thing a transcription keeps of a solver; the time counts as
+        build time). See :class:`ocp.solvers.base.NLPSolver`."""
+        if nlp not in self._prepared:
             start = time.perf_counter()
-            opts = {"ipopt": ipopt, "print_time": bool(verbose), "record_time": True,
-                    "error_on_fail": False, "show_eval_warnings": bool(verbose)}
-            structured = self.structured_derivatives()
-            if structured is not None:
-                exact = ipopt.get("hessian_approximation", "exact") == "exact"
-                opts.update(structured.options(exact))
-            nlp = self.nlp
-            if scale is not None:
-                nlp, opts = scaled_problem(self.nlp, opts, *scale)
-            self._solvers[key] = ca.nlpsol(self.name.replace("-", "_") + "_nlp", "ipopt", nlp, opts)
+            self._prepared[nlp] = SOLVERS[nlp].prepare(self)
             self.build_seconds += time.perf_counter() - start
-        return self._solvers[key]
+        return self._prepared[nlp]
 
-    def solve(self, guess: Optional[Guess] = None, ipopt: Optional[dict] = None,
-              verbose: bool = False, max_seconds: Optional[float] = None,
-              verify: bool = True, nlp: str = "ipopt", fatrop: Optional[dict] = None,
-              scaling: bool = False) -> Solution:
-        """Solve the NLP with IPOPT (default) or fatrop.
+    def solve(self, guess: Optional[Guess] = None, solver: SolverOptions = SolverOptions()) -> Solution:
+        """Solve the NLP with the solver ``solver.nlp`` (:data:`ocp.solvers.registry.SOLVERS`).
 
         Parameters
         ----------
         guess : Guess, optional
             Initial guess (default linear). A guess from a solution on the
-            same grid triggers an IPOPT warm start with its multipliers.
-        ipopt : dict, optional
-            IPOPT options, passed through (override the defaults).
-        verbose : bool
-            Let IPOPT print (default silent).
-        max_seconds : float, optional
-            Wall-time limit (IPOPT ``max_wall_time``).
-        verify : bool
-            Re-simulate the solution independently (:func:`ocp.verify.verify`).
-        nlp : {"ipopt", "fatrop"}
-            The NLP solver (:data:`NLP_SOLVERS`); "fatrop" solves the same NLP laid out
-            stage by stage (:mod:`ocp.solvers.fatrop`), translating the `ipopt` options it shares
-            (``max_iter``, ``tol``, ...).
-        fatrop : dict, optional
-            fatrop's own options, passed through (with ``nlp="fatrop"``). fatrop has no
-            time limit: `max_seconds` applies to IPOPT only.
-        scaling : bool
-            Scale variables and defect rows from the bounds and the initial point
-            (:mod:`ocp.derivatives.scaling`; IPOPT only); the solution is returned unscaled.
+            same grid gives the solver a warm start with its multipliers.
+        solver : SolverOptions
+            The NLP solver and its options (default: IPOPT, silent, verified).
 
         Returns
         -------
         Solution
             Never raises for a failed solve; see ``Solution.status``.
+
+        Raises
+        ------
+        ValueError
+            When the solver cannot take this transcription (fatrop: controls that are not
+            piecewise constant).
         """
-        if nlp not in NLP_SOLVERS:
-            raise ValueError(f"nlp must be one of {NLP_SOLVERS}, got {nlp!r}")
-        if nlp == "fatrop" and (self.n_controls != 1 or scaling):
-            raise ValueError("nlp='fatrop' takes piecewise-constant controls and no scaling")
-        w0, lam_x0, lam_g0 = self.initial_point(guess)
-        if nlp == "fatrop":                 # the stage-wise layout and its maps: ocp.solvers.fatrop
-            result, stats, seconds = fatrop_backend.solve(self, w0, lam_x0, lam_g0, ipopt, fatrop,
-                                                          verbose, max_seconds)
-            return self._finish(self._make_solution(result, stats, w0, seconds), verify)
-        warm = lam_x0 is not None and lam_g0 is not None
-        options = dict(LINEAR_SOLVER) if verbose else {**QUIET, **LINEAR_SOLVER}
-        if warm:
-            options.update(WARM_START)
-        if max_seconds is not None:
-            options["max_wall_time"] = float(max_seconds)
-        options.update(ipopt or {})
-        d, e = auto_scaling(self, w0) if scaling else (np.ones(w0.size), np.ones(self.lbg.size))
-        solver = self.solver(options, verbose, (d, e) if scaling else None)
-        args = dict(x0=w0 / d, p=self.problem.p, lbx=self.lbw / d, ubx=self.ubw / d,
-                    lbg=self.lbg / e, ubg=self.ubg / e)
-        if warm:
-            args.update(lam_x0=np.asarray(lam_x0) * d, lam_g0=np.asarray(lam_g0) * e)
-        start = time.perf_counter()
-        try:
-            with interruptible():         # Ctrl-C stops IPOPT and raises here, not swallowed
-                result = solver(**args)
-            stats = solver.stats()
-            if scaling:     # back to the user's units: w = d w~, lam = lam~ / scale
-                result = {"x": np.array(result["x"]).ravel() * d, "f": result["f"],
-                          "lam_x": np.array(result["lam_x"]).ravel() / d,
-                          "lam_g": np.array(result["lam_g"]).ravel() / e}
-        except RuntimeError as err:  # evaluation errors etc.: a failed Solution, not an exception
-            result, stats = None, {"return_status": f"exception: {err}"}
-        seconds = time.perf_counter() - start
-        return self._finish(self._make_solution(result, stats, w0, seconds), verify)
+        state = self.prepared(solver.nlp)
+        start = Start(*self.initial_point(guess))
+        raw = SOLVERS[solver.nlp].solve(state, self, start, solver)
+        self.build_seconds += raw.build_seconds
+        solution = self._make_solution(raw, start.w0)
+        if solver.verify:
+            solution.verification = verify_solution(self.problem, solution)
+        return solution
 
     def revive(self, solution: Solution) -> Solution:
         """`solution`, made on this very grid, with this transcription's dense state and control
@@ -446,22 +355,16 @@ class Transcription:
         return replace(solution, dense=self.dense_state(values, solution.t),
                        dense_control=self.dense_control(values, solution.t))
 
-    def _finish(self, solution: Solution, verify: bool) -> Solution:
-        if verify:
-            solution.verification = verify_solution(self.problem, solution)
-        return solution
-
     # ------------------------------------------------------------- results
-    def _make_solution(self, result, stats, w0, seconds) -> Solution:
-        pr = self.problem
-        if result is None:
+    def _make_solution(self, raw: RawResult, w0: np.ndarray) -> Solution:
+        """The Solution of a solver's result (the start `w0` when it has no iterate)."""
+        pr, stats, seconds = self.problem, raw.stats, raw.seconds
+        if raw.x is None:
             w = w0
             lam_x, lam_g = np.zeros(self.w_layout.size), np.zeros(self.g_layout.size)
             objective = float("nan")
         else:
-            w = np.array(result["x"]).ravel()
-            lam_x, lam_g = np.array(result["lam_x"]).ravel(), np.array(result["lam_g"]).ravel()
-            objective = float(result["f"])
+            w, lam_x, lam_g, objective = raw.x, raw.lam_x, raw.lam_g, float(raw.f)
         values = self.w_layout.unpack_num(w)
         multipliers = self.g_layout.unpack_num(lam_g)
         tf = float(values["tf"][0, 0]) if pr.free_time else pr.tf

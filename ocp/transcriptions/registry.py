@@ -6,6 +6,7 @@ from typing import Dict, Optional, Tuple, Type
 
 from ..guess import Guess
 from ..solution import Solution
+from ..solvers.registry import SolverOptions
 from .base import Transcription
 from .collocation import DirectCollocation
 from .shooting import MultipleShooting
@@ -61,4 +62,4 @@ def solve_single(problem, method: str = "multiple-shooting", mesh=50,
                  guess: Optional[Guess] = None, **options) -> Solution:
     """Build one transcription and solve it once (options as :func:`split_options`)."""
     build, run = split_options(options)
-    return make_transcription(problem, method, mesh, **build).solve(guess, **run)
+    return make_transcription(problem, method, mesh, **build).solve(guess, solver=SolverOptions(**run))

@@ -13,6 +13,7 @@ benchmark_problem = load_benchmark("build_time").benchmark_problem
 pytestmark = pytest.mark.skipif(codegen.compiler() is None, reason="no C compiler")
 
 METHODS = ("multiple-shooting", "collocation")
+UNVERIFIED = ocp.SolverOptions(verify=False)
 
 
 @pytest.fixture
@@ -26,7 +27,7 @@ def cache(tmp_path, monkeypatch):
 
 def _solve(method, compile):
     tr = ocp.make_transcription(benchmark_problem(), method, 20, substeps=2, compile=compile)
-    return tr, tr.solve(verify=False)
+    return tr, tr.solve(solver=UNVERIFIED)
 
 
 @pytest.mark.parametrize("method", METHODS)
@@ -87,8 +88,8 @@ def test_a_new_body_on_a_known_curve_compiles_nothing(cache):
     tr = ocp.make_transcription(other, "multiple-shooting", 20, substeps=1, compile=True)
     assert tr.compiled
     assert codegen.STATS["compiled"] == compiled and codegen.STATS["disk_hits"] == hits + 1
-    sol = tr.solve(verify=False)
-    pure = ocp.make_transcription(other, "multiple-shooting", 20, substeps=1, compile=False).solve(verify=False)
+    sol = tr.solve(solver=UNVERIFIED)
+    pure = ocp.make_transcription(other, "multiple-shooting", 20, substeps=1, compile=False).solve(solver=UNVERIFIED)
     assert sol.success and pure.success
     assert abs(sol.objective - pure.objective) <= 1e-8 * abs(pure.objective)
     assert sol.stats["iterations"] == pure.stats["iterations"]

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from fluid_ocp import ocp
+from fluid_ocp.ocp.solvers.ipopt import nlpsol
 from shared import load_benchmark
 
 benchmark_problem = load_benchmark("build_time").benchmark_problem
@@ -32,7 +33,7 @@ PROBLEMS = {"free-time": benchmark_problem, "fixed-time": _fixed_time_problem}
 def _functions(problem, method, derivatives, **options):
     tr = ocp.make_transcription(problem, method, 7, substeps=2, derivatives=derivatives, compile=False,
                                 **options)
-    solver = tr.solver({"print_level": 0, "sb": "yes"})
+    solver = nlpsol(tr, {"print_level": 0, "sb": "yes"})
     return tr, {name: solver.get_function(name) for name in ("nlp_grad_f", "nlp_jac_g", "nlp_hess_l")}
 
 

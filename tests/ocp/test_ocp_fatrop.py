@@ -17,11 +17,13 @@ from fluid_ocp.ocp.derivatives import codegen
 from fluid_ocp.ocp.solvers.fatrop import StageNLP, compiled_kernel
 
 SAME = 1e-6       # relative agreement of the two solvers' optima
+FATROP = ocp.SolverOptions(nlp="fatrop")
+UNVERIFIED = ocp.SolverOptions(nlp="fatrop", verify=False)
 
 
-def _both(problem, method, n, guess=None, **solve):
+def _both(problem, method, n, guess=None):
     tr = ocp.make_transcription(problem, method, n)
-    return tr.solve(guess, **solve), tr.solve(guess, nlp="fatrop", **solve)
+    return tr.solve(guess), tr.solve(guess, solver=FATROP)
 
 
 @pytest.mark.parametrize("method", METHODS)
@@ -58,7 +60,7 @@ def test_fatrop_reaches_ipopt_optimum_on_named_transfer_from_same_start():
     first = tr.solve(built.guess)
     assert first.success
     start = replace(ocp.from_solution(first), lam_x=None, lam_g=None)
-    ipopt, fatrop = tr.solve(start), tr.solve(start, nlp="fatrop")
+    ipopt, fatrop = tr.solve(start), tr.solve(start, solver=FATROP)
     assert ipopt.success and fatrop.status == "solved", fatrop.return_status
     assert abs(fatrop.objective - ipopt.objective) <= SAME * abs(ipopt.objective)
 
@@ -79,7 +81,7 @@ def test_stage_layout_round_trips_the_engine_vector(method):
 
 def test_fatrop_iteration_limit_is_a_status():
     sol = ocp.make_transcription(bryson_denham(), "collocation", 20).solve(
-        nlp="fatrop", ipopt={"max_iter": 2})
+        solver=ocp.SolverOptions(nlp="fatrop", ipopt={"max_iter": 2}))
     assert sol.status == "iteration_limit" and not sol.success
     assert sol.return_status.startswith("fatrop:")
 
@@ -87,7 +89,7 @@ def test_fatrop_iteration_limit_is_a_status():
 def test_fatrop_unsupported_structure_is_a_failed_result():
     """A boundary condition coupling x(0) and x(tf) has no stage: a status, not a raise."""
     problem = linear_quadratic_coupled()
-    sol = ocp.make_transcription(problem, "multiple-shooting", 10).solve(nlp="fatrop")
+    sol = ocp.make_transcription(problem, "multiple-shooting", 10).solve(solver=FATROP)
     assert sol.status == "failed" and "couples" in sol.return_status
     assert np.isnan(sol.objective)
 
@@ -102,7 +104,7 @@ def test_fatrop_exception_is_a_failed_result():
     """A start fatrop cannot evaluate (NaN states) raises inside CasADi: a status, not a raise."""
     nan_start = ocp.Guess(state=lambda t: np.full((np.size(t), 2), np.nan),
                           control=lambda t: np.zeros((np.size(t), 1)), tf=1.0)
-    sol = ocp.make_transcription(bryson_denham(), "multiple-shooting", 10).solve(nan_start, nlp="fatrop")
+    sol = ocp.make_transcription(bryson_denham(), "multiple-shooting", 10).solve(nan_start, solver=FATROP)
     assert sol.status == "failed" and "exception" in sol.return_status
     assert np.isnan(sol.objective)
 
@@ -116,9 +118,8 @@ def test_fatrop_compiled_kernel_derivatives_equal_casadi_ad(method):
     runs = []
     for compile in (False, True):
         tr = ocp.make_transcription(bryson_denham(), method, 15, compile=compile)
-        tr.fatrop_derivatives = "casadi"
         assert (compiled_kernel(tr) is not None) == compile
-        runs.append(tr.solve(nlp="fatrop", verify=False))
+        runs.append(tr.solve(solver=replace(UNVERIFIED, fatrop_derivatives="casadi")))
     plain, compiled = runs
     assert compiled.status == "solved"
     assert compiled.stats["iterations"] == plain.stats["iterations"]
@@ -138,10 +139,10 @@ def test_fatrop_on_compiled_kernels_compiles_only_its_lagrangian(method, tmp_pat
     structured.forget()
     tr = ocp.make_transcription(bryson_denham(), method, 15, compile=True)
     before = codegen.STATS["compiled"]
-    compiled = tr.solve(nlp="fatrop", verify=False)
+    compiled = tr.solve(solver=UNVERIFIED)
     assert codegen.STATS["compiled"] - before == 2
     structured.forget()
-    plain = ocp.make_transcription(bryson_denham(), method, 15).solve(nlp="fatrop", verify=False)
+    plain = ocp.make_transcription(bryson_denham(), method, 15).solve(solver=UNVERIFIED)
     assert compiled.status == "solved"
     assert compiled.stats["iterations"] == plain.stats["iterations"]
     assert abs(compiled.objective - plain.objective) <= 1e-10 * abs(plain.objective)
@@ -182,8 +183,7 @@ def test_fatrop_structured_derivatives_give_the_same_iterates(method):
     runs = []
     for mode in ("casadi", "structured"):
         tr = ocp.make_transcription(bryson_denham(), method, 15)
-        tr.fatrop_derivatives = mode
-        runs.append(tr.solve(nlp="fatrop", verify=False))
+        runs.append(tr.solve(solver=replace(UNVERIFIED, fatrop_derivatives=mode)))
     ad, structured = runs
     assert structured.status == "solved"
     assert structured.stats["iterations"] == ad.stats["iterations"]
@@ -259,10 +259,11 @@ def test_fatrop_nlp_functions_equal_casadi_ad_of_the_stage_nlp(case, method):
                "nonlinear-mayer": lambda: replace(_nonlinear_free_time_problem(), lagrange=None),
                "min-time-di": min_time_double_integrator}[case]()
     tr = ocp.make_transcription(problem, method, 5)
-    tr.solve(nlp="fatrop", verify=False, ipopt={"max_iter": 1})
-    solver = list(tr._solvers.values())[-1]
-    assert isinstance(tr._stage_derivatives, StageDerivatives)
-    stage = tr._stage_nlp
+    tr.solve(solver=replace(UNVERIFIED, ipopt={"max_iter": 1}))
+    state = tr.prepared("fatrop")
+    solver = list(state.functions.values())[-1]
+    assert isinstance(state.stage_derivatives, StageDerivatives)
+    stage = state.stage
     x, p, f, g = (stage.nlp[k] for k in ("x", "p", "f", "g"))
     sigma, lam = ca.MX.sym("sigma"), ca.MX.sym("lam", g.numel())
     lag = sigma * f + ca.dot(lam, g)
@@ -281,7 +282,7 @@ def test_fatrop_nlp_functions_equal_casadi_ad_of_the_stage_nlp(case, method):
             for a, b in zip(mine, theirs):
                 np.testing.assert_allclose(np.array(ca.densify(a)), np.array(ca.densify(b)), rtol=0, atol=1e-12)
 
-    sd = tr._stage_derivatives
+    sd = state.stage_derivatives
     rev = sd._g._rev
     jac_rev = rev.jacobian()
     gx = ca.Function("gx", [x, p], [g])

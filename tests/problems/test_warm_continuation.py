@@ -10,6 +10,7 @@ from fluid_ocp.problems.build import _transfer_time_guess, build
 
 #: (Gamma of the solved neighbour, Gamma of the new point)
 STEPS = [(-1.0, -0.9), (0.0, 0.1), (0.4, 0.5)]
+UNVERIFIED = ocp.SolverOptions(verify=False)
 
 
 def _transcription(gamma):
@@ -30,11 +31,11 @@ def steps():
     out = []
     for g0, g1 in STEPS:
         built, tr0 = _transcription(g0)
-        neighbour = tr0.solve(_neighbour_start(built), verify=False)
+        neighbour = tr0.solve(_neighbour_start(built), solver=UNVERIFIED)
         assert neighbour.success
         _, tr1 = _transcription(g1)
-        out.append((tr1.solve(from_solution(neighbour), verify=False),
-                    tr1.solve(from_solution(neighbour, multipliers=False), verify=False)))
+        out.append((tr1.solve(from_solution(neighbour), solver=UNVERIFIED),
+                    tr1.solve(from_solution(neighbour, multipliers=False), solver=UNVERIFIED)))
     return out
 
 
@@ -46,6 +47,6 @@ def test_primal_dual_warm_start_reaches_the_primal_start_optimum(steps, step):
 
 
 def test_primal_dual_warm_start_takes_fewer_iterations(steps):
-    # measured 7 + 11 + 21 = 39 against 13 + 17 + 16 = 46 (ocp.transcriptions.base.WARM_START)
+    # measured 7 + 11 + 21 = 39 against 13 + 17 + 16 = 46 (ocp.solvers.ipopt.WARM_START)
     assert (sum(pd.stats["iterations"] for pd, _ in steps)
             < sum(p.stats["iterations"] for _, p in steps))

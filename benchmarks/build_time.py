@@ -16,7 +16,7 @@ import numpy as np
 
 from fluid_ocp.ocp import OCP
 from fluid_ocp.ocp.solvers.ipopt import nlpsol
-from fluid_ocp.ocp.transcriptions.registry import make_transcription
+from fluid_ocp.ocp.transcriptions.registry import Discretization, make_transcription
 
 __all__ = ["benchmark_problem", "build_seconds", "fit_exponent", "benchmark", "main"]
 
@@ -38,7 +38,8 @@ def build_seconds(problem: OCP, method: str, intervals: int, repeat: int = 2, **
     best = np.inf
     for _ in range(repeat):
         start = time.perf_counter()
-        nlpsol(make_transcription(problem, method, intervals, **options), {"print_level": 0, "sb": "yes"})
+        tr = make_transcription(problem, intervals, Discretization(method=method, **options))
+        nlpsol(tr, {"print_level": 0, "sb": "yes"})
         best = min(best, time.perf_counter() - start)
     return float(best)
 

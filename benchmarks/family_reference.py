@@ -50,6 +50,7 @@ def commit() -> str:
 
 
 def reference(spec, starts: int, factor: float, jobs: int, max_work: int | None = MAX_WORK) -> dict | None:
+    from fluid_ocp.ocp import Discretization, SolverOptions
     from fluid_ocp.ocp.search.strategy import Search, search
     from fluid_ocp.problems.build import build, start_sequence
     from fluid_ocp.problems.solve import screen_grid
@@ -61,10 +62,13 @@ def reference(spec, starts: int, factor: float, jobs: int, max_work: int | None 
     config = Search(min_starts=starts, max_starts=starts, stop_at=0.0, max_work=max_work, polish=6,
                     hops=HOPS, hop_heads=8, seed=sv["seed"], switches=0.25, max_passes=6)
     t0 = time.perf_counter()
-    sol = search(lambda: built.problem, start_sequence(built), method=sv["method"], config=config,
+    sol = search(lambda: built.problem, start_sequence(built), config=config,
                  jobs=jobs, grid=screen_grid(built, sv["intervals"], resolution=factor),
-                 horizon=built.plans[0].horizon, degree=sv["degree"], scheme=sv["scheme"],
-                 substeps=sv["substeps"], ipopt={"max_iter": sv["max_iter"]}, compile=True,
+                 horizon=built.plans[0].horizon,
+                 discretization=Discretization(method=sv["method"], degree=sv["degree"],
+                                               scheme=sv["scheme"], substeps=sv["substeps"],
+                                               compile=True),
+                 solver=SolverOptions(ipopt={"max_iter": sv["max_iter"]}),
                  progress=_progress(t0))
     ms = sol.multistart
     return {"objective": float(sol.objective), "status": sol.status, "intervals": int(sol.u.shape[0]),

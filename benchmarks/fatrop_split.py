@@ -67,7 +67,7 @@ def median_split(rows):
 def grid(problem, guess, intervals, repeats, fatrop_derivatives="structured"):
     results = {nlp: [] for nlp in NLPS}
     for n in intervals:
-        tr = ocp.make_transcription(problem, "multiple-shooting", n, substeps=1, compile=True)
+        tr = ocp.make_transcription(problem, n, ocp.Discretization(substeps=1, compile=True))
         runs = {nlp: [] for nlp in NLPS}
         for _ in range(repeats):
             for nlp in NLPS:                      # interleaved
@@ -126,7 +126,7 @@ def sweep(points, sqp=False):
         guess, iters, statuses, cpu, objectives, changes = None, [], [], [], [], []
         for g in gammas:
             built = build(load_problem("transfer-circle").with_overrides({"parameters.Gamma": float(g)}))
-            tr = ocp.make_transcription(built.problem, "multiple-shooting", 50, substeps=1, compile=True)
+            tr = ocp.make_transcription(built.problem, 50, ocp.Discretization(substeps=1, compile=True))
             start = built.guess if guess is None else guess
             if kind == "sqp-hpipm":
                 from sqp_hpipm import solve_sqp   # noqa: E402  (benchmarks/sqp_hpipm.py)

@@ -28,8 +28,7 @@ from fluid_ocp.problems.build import build  # noqa: E402
 
 
 def measure(problem, guess, intervals, substeps, repeats, ipopt):
-    tr = ocp.make_transcription(problem, "multiple-shooting", intervals, substeps=substeps,
-                                compile=True)
+    tr = ocp.make_transcription(problem, intervals, ocp.Discretization(substeps=substeps, compile=True))
     rows = []
     for _ in range(repeats):
         sol = tr.solve(guess, solver=ocp.SolverOptions(ipopt=ipopt, verify=False))

@@ -187,8 +187,8 @@ def main(argv=None) -> int:
             label = Path(name).stem
             shooting = args.method == "multiple-shooting"
             for m in (args.substeps if shooting else args.degree):
-                tr = ocp.make_transcription(built.problem, args.method, built.spec.solver["intervals"],
-                                            **({"substeps": m} if shooting else {"degree": m}), compile=True)
+                tr = ocp.make_transcription(built.problem, built.spec.solver["intervals"], ocp.Discretization(
+                    method=args.method, **({"substeps": m} if shooting else {"degree": m}), compile=True))
                 loc = tr.local
                 loc.lagrangian()                     # compiled on first use
                 sx, libs = sx_functions(loc, tr), libraries(loc)

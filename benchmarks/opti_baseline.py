@@ -180,8 +180,9 @@ def main(argv=None) -> int:
                              None))
         for nlp in ("ipopt", "fatrop"):
             cpu = time.process_time()
-            tr = ocp.make_transcription(built.problem, args.method, args.intervals, degree=sv["degree"],
-                                        scheme=sv["scheme"], substeps=args.substeps, compile=True)
+            tr = ocp.make_transcription(built.problem, args.intervals, ocp.Discretization(
+                method=args.method, degree=sv["degree"], scheme=sv["scheme"], substeps=args.substeps,
+                compile=True))
             sol = tr.solve(built.guess, solver=ocp.SolverOptions(ipopt=ipopt, verify=False, nlp=nlp))
             cpu = time.process_time() - cpu
             t_proc = sol.stats["t_proc"]

@@ -47,8 +47,8 @@ def child(args) -> None:
 
     spec = load_problem(args.problem).with_overrides({"solver.substeps": args.substeps})
     built = build(with_body(spec, *args.body) if args.body else spec)
-    tr = ocp.make_transcription(built.problem, args.method, args.intervals, substeps=args.substeps,
-                                degree=spec.solver["degree"], compile=True)
+    tr = ocp.make_transcription(built.problem, args.intervals, ocp.Discretization(
+        method=args.method, substeps=args.substeps, degree=spec.solver["degree"], compile=True))
     sol = tr.solve(built.guess, solver=ocp.SolverOptions(nlp=args.nlp[0], verify=False,
                                                          ipopt={"max_iter": spec.solver["max_iter"]}))
     print(json.dumps({"iterations": sol.stats["iterations"], "objective": sol.objective,

@@ -92,8 +92,9 @@ def run_project(problem, guess, case, ipopt, engine, keep=False, nlp="ipopt") ->
     """One build + solve by the engine (``keep``: also return the Solution; `nlp`: the NLP
     solver, "ipopt" or "fatrop")."""
     start = time.perf_counter()
-    tr = ocp.make_transcription(problem, case["method"], case["intervals"], degree=case["degree"],
-                                scheme=case["scheme"], substeps=case["substeps"], **engine)
+    tr = ocp.make_transcription(problem, case["intervals"], ocp.Discretization(
+        method=case["method"], degree=case["degree"], scheme=case["scheme"], substeps=case["substeps"],
+        **engine))
     sol = tr.solve(guess, solver=ocp.SolverOptions(ipopt=ipopt, verify=False, nlp=nlp))
     wall = time.perf_counter() - start
     solve = float(sol.stats["t_solve"])
@@ -259,8 +260,9 @@ def build_scaling(intervals, repeats, engine, log, method="multiple-shooting") -
         times = []
         for _ in range(repeats):
             start = time.perf_counter()
-            tr = ocp.make_transcription(problem, method, n, substeps=case["substeps"], degree=case["degree"],
-                                        scheme=case["scheme"], **engine)
+            tr = ocp.make_transcription(problem, n, ocp.Discretization(
+                method=method, substeps=case["substeps"], degree=case["degree"], scheme=case["scheme"],
+                **engine))
             nlpsol(tr, {"print_level": 0, "sb": "yes", "max_iter": case["max_iter"]})
             times.append(time.perf_counter() - start)
         seconds.append(statistics.median(times))
@@ -414,8 +416,8 @@ def run(quick=False, out=None, repeats=None, rockit=True, compile=True, threads=
         c = resolve(case)
         start = time.perf_counter()
         b = build(load_problem(c["problem"]))
-        tr = ocp.make_transcription(b.problem, c["method"], 4, degree=c["degree"], scheme=c["scheme"],
-                                    substeps=c["substeps"], **engine)
+        tr = ocp.make_transcription(b.problem, 4, ocp.Discretization(
+            method=c["method"], degree=c["degree"], scheme=c["scheme"], substeps=c["substeps"], **engine))
         warm[f"{c['problem']} {c['method']}"] = {"seconds": time.perf_counter() - start,
                                                    "compiled": tr.compiled}
     result["project"]["one_time"] = {

@@ -84,8 +84,8 @@ def transcriptions(name, gammas, intervals):
     out = []
     for g in gammas:
         built = build(load_problem(name).with_overrides({"parameters.Gamma": float(g)}))
-        out.append((built, ocp.make_transcription(built.problem, "multiple-shooting", intervals,
-                                                  substeps=1, compile=True)))
+        out.append((built, ocp.make_transcription(built.problem, intervals,
+                                                  ocp.Discretization(substeps=1, compile=True))))
     return out
 
 

@@ -101,7 +101,9 @@ def _parser() -> argparse.ArgumentParser:
 
 def _problem_args(p: argparse.ArgumentParser, gamma: bool = True):
     p.add_argument("problem", metavar="NAME|FILE.toml", help="a named problem or a problem file")
-    p.add_argument("--method", choices=("multiple-shooting", "collocation", "both"),
+    from fluid_ocp.problems.spec import METHOD_CHOICES
+
+    p.add_argument("--method", choices=METHOD_CHOICES,
                    help="transcription; both: every start by both, the best kept")
     p.add_argument("--intervals", type=int, help="number of intervals N")
     p.add_argument("--degree", type=int, help="collocation degree (1-9)")

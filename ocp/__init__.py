@@ -1,7 +1,9 @@
-"""Model-agnostic direct-transcription optimal control on CasADi + IPOPT.
+"""Model-agnostic direct-transcription optimal control on CasADi + IPOPT (or fatrop).
 
-Describe a problem with :class:`OCP`, then call :func:`solve`, or pick a
-transcription from :data:`TRANSCRIPTIONS` and call its ``solve`` method.
+Describe a problem with :class:`OCP`, then call :func:`solve`; or make a transcription from a
+:class:`Discretization` (:func:`make_transcription`, the methods in :data:`TRANSCRIPTIONS`) and
+call its ``solve`` with :class:`SolverOptions` (the solvers in :data:`SOLVERS`). The options
+objects are described in :mod:`ocp.options`.
 """
 
 from ._version import package_version
@@ -9,6 +11,7 @@ from .driver import solve
 from .guess import (Guess, default_control, estimate_tf, from_solution, linear_guess, perturb,
                     simulate_guess, target_miss)
 from .mesh import Mesh
+from .options import Discretization, from_keywords
 from .problem import OCP
 from .search.multistart import multistart
 from .search.refine import refine
@@ -24,7 +27,8 @@ from .verify import verify
 __version__ = package_version()
 
 __all__ = [
-    "OCP", "Mesh", "Guess", "Solution", "Transcription", "MultipleShooting",
+    "OCP", "Mesh", "Guess", "Solution", "Transcription", "MultipleShooting", "Discretization",
+    "from_keywords",
     "DirectCollocation", "CollocationScheme", "TRANSCRIPTIONS", "SOLVERS", "SolverOptions", "STATUS",
     "solve", "solve_single", "make_transcription", "refine", "multistart", "verify",
     "linear_guess", "simulate_guess", "from_solution", "perturb", "collocation_scheme",

@@ -35,7 +35,6 @@ from .tables import ResultTables, Table, result_tables
 
 TRAJECTORY_SAMPLES = 8   # dense samples per interval in trajectory.csv
 BOX_PASSES = 3           # at most this many re-solves to keep a hold in its box (_keep_in_box)
-BOTH = ("multiple-shooting", "collocation")
 GAIT_RESOLUTION = 4        # screening intervals per period of the best gait
 MAX_SCREEN_INTERVALS = 200
 POLISH_SWITCHES = 0.25     # the polish also refines around bang-bang switches (ocp.search.refine)
@@ -140,31 +139,30 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
     # the paper's scheme as starts (holds on a circle or a centred slider), unless a guess is given
     seeds, seeded = start_guesses(spec) if guess is None else ([], [])
     guess = built.guess if guess is None else guess
-    ipopt = {"max_iter": max_iter or sv["max_iter"]}
     checks = check_points(spec, method, degree)
+    # "both": every start is solved by every transcription and the best is kept
+    methods = tuple(ocp.TRANSCRIPTIONS) if method == "both" else (method,)
     # the starts are solved with the box at the nodes only (well posed on any mesh); where
     # the full model then leaves the box, _keep_in_box refines with the check points on
-    options = dict(degree=degree, scheme=sv["scheme"], substeps=sv["substeps"], ipopt=ipopt,
-                   verbose=verbose, max_seconds=max_seconds, compile=compile, check_points=0,
-                   nlp=sv["nlp"])
+    discretization = ocp.Discretization(method=methods[0], degree=degree, scheme=sv["scheme"],
+                                        substeps=sv["substeps"], compile=compile)
+    solver = ocp.SolverOptions(nlp=sv["nlp"], ipopt={"max_iter": max_iter or sv["max_iter"]},
+                               verbose=verbose, max_seconds=max_seconds)
     switches = sv["refine_switches"]          # also refine at control switches (implies refine)
-    # "both": every start is solved by both transcriptions and the best is kept
-    methods = BOTH if method == "both" else (method,)
     if (spec.kind == "transfer" and built.plans and starts > 1 and len(methods) == 1
             and guess is None and not seeds):
         grid = screen_grid(built, intervals)
         # a search compiles its kernels unless told not to: hundreds of solves repay the
         # compile (once per model, then from the disk cache; pure CasADi without a compiler)
-        searching = {**options, "compile": search_compile(compile)}
-        screen = {}
+        searching = replace(discretization, compile=search_compile(compile))
         # the search's own defaults (ocp.search.strategy.Search, chosen on the benchmark family)
         config = replace(DEFAULT_SEARCH, min_starts=starts,
                          max_starts=max(starts, DEFAULT_SEARCH.max_starts), seed=sv["seed"],
                          max_seconds=budget or None,
                          switches=POLISH_SWITCHES if switches is None else switches)
-        sol = search(lambda: built.problem, start_sequence(built), method=method, config=config,
-                     jobs=jobs, progress=progress, screen_options=screen, grid=grid,
-                     horizon=built.plans[0].horizon, **searching)
+        sol = search(lambda: built.problem, start_sequence(built), config=config, jobs=jobs,
+                     progress=progress, grid=grid, horizon=built.plans[0].horizon,
+                     discretization=searching, solver=solver)
         intervals = sol.multistart["intervals"]
         sol.multistart["grid"] = sol.multistart["regrids"][-1]["why"]
     elif starts > 1 or len(methods) > 1 or seeds:
@@ -172,14 +170,14 @@ def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None
         builders = [lambda pr, rng, g=g: g for g in seeds] + gaits
         sol = multistart(built.problem, starts + len(seeds), sv["seed"], methods, intervals, guess,
                          builders=builders, refine=refine, switches=switches,
-                         progress=progress, **options)
+                         progress=progress, discretization=discretization, solver=solver)
     else:
-        sol = ocp.solve(built.problem, method=method, intervals=intervals, guess=guess,
-                        refine=refine, refine_switches=switches, **options)
+        sol = ocp.solve(built.problem, intervals=intervals, guess=guess, refine=refine,
+                        refine_switches=switches, discretization=discretization, solver=solver)
         if progress is not None:
             progress(1, 1, sol.objective if sol.success else float("nan"))
     if checks and spec.kind in HOLD_KINDS:
-        sol = _keep_in_box(built, sol, {**options, "check_points": checks})
+        sol = _keep_in_box(built, sol, discretization, solver, checks)
     out = outcome(built, sol, method=sol.method, intervals=intervals, degree=degree, starts=starts)
     out.record["analytic_starts"] = seeded
     out.record["options"]["check_points"] = checks
@@ -235,9 +233,11 @@ def check_points(spec: ProblemSpec, method: str, degree: int) -> int:
     return spec.solver["substeps"] - 1 if method == "multiple-shooting" else int(degree)
 
 
-def _keep_in_box(built: Built, sol: ocp.Solution, options: dict) -> ocp.Solution:
+def _keep_in_box(built: Built, sol: ocp.Solution, discretization: ocp.Discretization,
+                 solver: ocp.SolverOptions, checks: int) -> ocp.Solution:
     """Re-solve until the full-model re-simulation stays in the hold box (at most
-    :data:`BOX_PASSES` passes), each warm-started from the previous solution.
+    :data:`BOX_PASSES` passes), each warm-started from the previous solution, by the solution's
+    own transcription with `checks` check points per interval.
 
     With zero-order-hold controls the body's excursion inside an interval grows with the
     square of its length: on a coarse mesh no control keeps it in the box at every sub-step
@@ -269,8 +269,8 @@ def _keep_in_box(built: Built, sol: ocp.Solution, options: dict) -> ocp.Solution
             margin = min(margin + 1.5 * (worst - tol), 0.5 * tol)
             problem = replace(built.problem, g_lb=built.problem.g_lb + margin,
                               g_ub=built.problem.g_ub - margin)
-        new = ocp.solve(problem, method=sol.method, intervals=mesh, guess=from_solution(sol),
-                        **options)
+        new = ocp.solve(problem, intervals=mesh, guess=from_solution(sol), solver=solver,
+                        discretization=replace(discretization, method=sol.method, check_points=checks))
         passes.append({"intervals": sol.mesh.intervals, "box_deviation": worst,
                        "objective": sol.objective, "next_intervals": mesh.intervals,
                        "next_margin": margin, "next_status": new.status})

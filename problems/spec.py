@@ -18,12 +18,15 @@ from pathlib import Path
 
 from fluid_ocp.models.curves import CurveError, Shell, from_dict as curve_from_dict
 from fluid_ocp.models.parameters import NAMES, ParameterError, Parameters, named
-# solver.nlp: the engine's registry of NLP solvers, read at every check
+# solver.method, solver.scheme, solver.nlp: the engine's registries (the methods and solvers
+# read at every check, so that a registered one is a valid choice at once)
 from fluid_ocp.ocp.solvers.registry import SOLVERS
+from fluid_ocp.ocp.transcriptions.collocation import SCHEMES
+from fluid_ocp.ocp.transcriptions.registry import TRANSCRIPTIONS
 
 KINDS = ("transfer", "hold", "hold-longest")
-METHODS = ("multiple-shooting", "collocation")
-SCHEMES = ("legendre", "radau")
+#: ``--method`` of the command line: a transcription, or "both" (every start by each of them)
+METHOD_CHOICES = (*TRANSCRIPTIONS, "both")
 
 
 class ProblemError(ValueError):
@@ -152,7 +155,7 @@ SCHEMA = {
     "hold": {"point": (pair, True), "horizon": (duration, False), "horizon_max": (duration, False),
              "weight": (non_negative, False), "tolerance": (positive, False),
              "check_points": (integer(0, 100), False)},
-    "solver": {"method": (choice(METHODS), False), "intervals": (integer(2, 5000), False),
+    "solver": {"method": (choice(TRANSCRIPTIONS), False), "intervals": (integer(2, 5000), False),
                "degree": (integer(1, 9), False), "scheme": (choice(SCHEMES), False),
                "substeps": (integer(1, 100), False), "starts": (integer(1, 1000), False),
                "tf_min": (non_negative, False), "tf_max": (duration, False),

@@ -2,25 +2,28 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Callable, Optional, Sequence
 
 import numpy as np
 
 from ..guess import Guess, linear_guess, perturb
 from ..solution import Solution
-from ..transcriptions.registry import solve_single
+from ..solvers.registry import SolverOptions
+from ..transcriptions.registry import Discretization, solve_single
 from .refine import refine as refine_solve
 
 __all__ = ["multistart"]
 
 
-def multistart(problem, starts: int = 4, seed: int = 0,
-               methods: Sequence[str] = ("multiple-shooting",), mesh=50,
-               guess: Optional[Guess] = None,
+def multistart(problem, starts: int = 4, seed: int = 0, methods: Optional[Sequence[str]] = None,
+               mesh=50, guess: Optional[Guess] = None,
                builders: Sequence[Callable[[object, np.random.Generator], Guess]] = (),
                scale: float = 0.2, refine: bool = False, tol: float = 1e-6, max_passes: int = 5,
                switches: Optional[float] = None,
-               progress: Optional[Callable[[int, int, float], None]] = None, **options) -> Solution:
+               progress: Optional[Callable[[int, int, float], None]] = None,
+               discretization: Discretization = Discretization(),
+               solver: SolverOptions = SolverOptions()) -> Solution:
     """Solve from `starts` initial guesses for every method; return the best success.
 
     Guesses, in order: the base guess (`guess` or the linear guess), one per
@@ -34,8 +37,9 @@ def multistart(problem, starts: int = 4, seed: int = 0,
     starts : int
         Number of initial guesses (each solved with every method).
     seed : int
-    methods : sequence of str
-        Transcriptions to run, e.g. both registered ones.
+    methods : sequence of str, optional
+        Transcriptions to run, e.g. both registered ones (default: ``discretization.method``);
+        each run is `discretization` with its method.
     mesh : Mesh or int
     guess : Guess, optional
     builders : sequence of callables
@@ -46,8 +50,8 @@ def multistart(problem, starts: int = 4, seed: int = 0,
     progress : callable, optional
         ``progress(done, total, best)`` after every run: runs finished, runs planned and the
         best successful objective so far (NaN before the first success). The caller draws it.
-    **options
-        Transcription and solve options.
+    discretization : Discretization
+    solver : SolverOptions
 
     Returns
     -------
@@ -59,6 +63,8 @@ def multistart(problem, starts: int = 4, seed: int = 0,
     """
     if starts < 1:
         raise ValueError(f"starts must be >= 1, got {starts}")
+    methods = (discretization.method,) if methods is None else tuple(methods)
+    by_method = {method: replace(discretization, method=method) for method in methods}
     rng = np.random.default_rng(seed)
     base = linear_guess(problem) if guess is None else guess
     # builders beyond the number of starts are never called (a builder may simulate)
@@ -71,10 +77,10 @@ def multistart(problem, starts: int = 4, seed: int = 0,
     for start in guesses:
         for method in methods:
             if refine or switches is not None:       # switch refinement implies refinement
-                runs.append(refine_solve(problem, method, mesh, start, tol, max_passes,
-                                         switches=switches, **options))
+                runs.append(refine_solve(problem, mesh, start, by_method[method], solver, tol,
+                                         max_passes, switches=switches))
             else:
-                runs.append(solve_single(problem, method, mesh, start, **options))
+                runs.append(solve_single(problem, mesh, start, by_method[method], solver))
             used.append(method)
             if runs[-1].success and np.isfinite(runs[-1].objective):
                 best_so_far = float(np.fmin(best_so_far, runs[-1].objective))

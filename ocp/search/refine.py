@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Optional
 
 import numpy as np
@@ -9,7 +10,8 @@ import numpy as np
 from ..guess import Guess, from_solution
 from ..mesh import Mesh
 from ..solution import Solution
-from ..transcriptions.registry import solve_single
+from ..solvers.registry import SolverOptions
+from ..transcriptions.registry import Discretization, solve_single
 
 __all__ = ["refine"]
 
@@ -24,16 +26,17 @@ LOCAL = {"mu_init": 1e-4, "bound_push": 1e-8, "bound_frac": 1e-8,
          "slack_bound_push": 1e-8, "slack_bound_frac": 1e-8}
 
 
-def refine(problem, method: str = "multiple-shooting", mesh=50, guess: Optional[Guess] = None,
-           tol: float = 1e-6, max_passes: int = 5, switches: Optional[float] = None,
-           **options) -> Solution:
+def refine(problem, mesh=50, guess: Optional[Guess] = None,
+           discretization: Discretization = Discretization(), solver: SolverOptions = SolverOptions(),
+           tol: float = 1e-6, max_passes: int = 5, switches: Optional[float] = None) -> Solution:
     """Solve, split intervals whose error exceeds `tol`, re-solve warm-started; repeat.
 
     The error of interval k is its relative re-simulation defect
     (``verification["interval_defects_rel"]``). Intervals above `tol` are
     halved; the next pass starts from the previous solution re-interpolated
     on the new mesh, with a small barrier and bound push (:data:`LOCAL`, the caller's
-    ``ipopt`` options over it) so that it stays in the previous pass's basin.
+    ``solver.ipopt`` over it) so that it stays in the previous pass's basin. Every pass is
+    verified (``solver.verify`` is forced on).
 
     With `switches`, the two intervals around every control jump larger than
     ``switches * (u_ub - u_lb)`` are halved too. Piecewise-constant controls can
@@ -46,11 +49,12 @@ def refine(problem, method: str = "multiple-shooting", mesh=50, guess: Optional[
     Parameters
     ----------
     problem : OCP
-    method : str
     mesh : Mesh or int
         Initial mesh.
     guess : Guess, optional
         Guess of the first pass.
+    discretization : Discretization
+    solver : SolverOptions
     tol : float
         Relative defect tolerance per interval.
     max_passes : int
@@ -58,8 +62,6 @@ def refine(problem, method: str = "multiple-shooting", mesh=50, guess: Optional[
     switches : float, optional
         Fraction of a control's bound range above which a jump between neighbouring
         intervals counts as a switch (e.g. 0.25); None: refine on the defect only.
-    **options
-        Transcription and solve options (see :func:`ocp.transcriptions.registry.split_options`).
 
     Returns
     -------
@@ -72,11 +74,11 @@ def refine(problem, method: str = "multiple-shooting", mesh=50, guess: Optional[
         raise ValueError(f"max_passes must be >= 1, got {max_passes}")
     if switches is not None and not 0.0 < switches <= 1.0:
         raise ValueError(f"switches must be in (0, 1], got {switches}")
-    options["verify"] = True
+    solver = replace(solver, verify=True)
     mesh = Mesh.coerce(mesh)
     history = []
     for index in range(max_passes):
-        solution = solve_single(problem, method, mesh, guess, **options)
+        solution = solve_single(problem, mesh, guess, discretization, solver)
         errors = np.asarray(solution.verification["interval_defects_rel"])
         max_error = float(np.max(errors))
         at_switch = _around_switches(problem, solution.u, switches)
@@ -92,7 +94,7 @@ def refine(problem, method: str = "multiple-shooting", mesh=50, guess: Optional[
             break
         mesh = mesh.split(split)
         guess = from_solution(solution)
-        options["ipopt"] = {**LOCAL, **(options.get("ipopt") or {})}
+        solver = replace(solver, ipopt={**LOCAL, **solver.ipopt})
     solution.history = history
     return solution
 

@@ -19,13 +19,15 @@ its own time limit is not retried.
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from typing import Dict, List, Optional
 
 import numpy as np
 
 from ..guess import Guess, estimate_tf, linear_guess, perturb
 from ..solution import Solution
-from ..transcriptions.registry import TRANSCRIPTIONS, solve_single
+from ..solvers.registry import SolverOptions
+from ..transcriptions.registry import TRANSCRIPTIONS, Discretization, solve_single
 
 __all__ = ["solve_with_retries", "RETRY_STEPS", "NOT_RETRIED"]
 
@@ -79,27 +81,27 @@ def _changes(problem, method: str, guess: Optional[Guess], base: Guess, seed: in
         yield f"transcription {others[0]}", others[0], base
 
 
-def solve_with_retries(problem, method: str = "multiple-shooting", mesh=50,
-                       guess: Optional[Guess] = None, retries: int = 3, seed: int = 0,
-                       retry_seconds: Optional[float] = None, **options) -> Solution:
+def solve_with_retries(problem, mesh=50, guess: Optional[Guess] = None,
+                       discretization: Discretization = Discretization(),
+                       solver: SolverOptions = SolverOptions(), retries: int = 3, seed: int = 0,
+                       retry_seconds: Optional[float] = None) -> Solution:
     """Solve once; on failure retry with the changes of :data:`RETRY_STEPS`.
 
     Parameters
     ----------
     problem : OCP
-    method : str
-        Transcription of the first attempt.
     mesh : Mesh or int
     guess : Guess, optional
         Guess of the first attempt (default: the engine's default guess).
+    discretization : Discretization
+        The first attempt's (its ``method`` the transcription).
+    solver : SolverOptions
     retries : int
         At most this many extra attempts (0: a single solve, recorded as one attempt).
     seed : int
         Seed of the perturbed guess.
     retry_seconds : float, optional
         No new attempt starts once this much wall time has been spent in all.
-    **options
-        As :func:`ocp.transcriptions.registry.solve_single` (transcription and solve options).
 
     Returns
     -------
@@ -111,7 +113,8 @@ def solve_with_retries(problem, method: str = "multiple-shooting", mesh=50,
     start = time.perf_counter()
     base = guess if guess is not None else linear_guess(problem)
     tic = time.perf_counter()
-    first = solve_single(problem, method, mesh, guess, **options)
+    method = discretization.method
+    first = solve_single(problem, mesh, guess, discretization, solver)
     attempts: List[Dict[str, object]] = [
         _record(problem, 1, "as given" if guess is not None else "default guess", method, base.tf, first,
                 time.perf_counter() - tic)]
@@ -123,7 +126,7 @@ def solve_with_retries(problem, method: str = "multiple-shooting", mesh=50,
             if retry_seconds is not None and time.perf_counter() - start >= retry_seconds:
                 break
             tic = time.perf_counter()
-            sol = solve_single(problem, how, mesh, trial, **options)
+            sol = solve_single(problem, mesh, trial, replace(discretization, method=how), solver)
             attempts.append(_record(problem, len(attempts) + 1, change, how, trial.tf, sol, time.perf_counter() - tic))
             if sol.success:
                 result = sol

@@ -2,14 +2,14 @@
 
 Tasks run in worker processes (or in this one). Each process builds its problem once and keeps
 the transcriptions it built, by mesh (:func:`setup`); everything else a task needs travels
-with it as a :class:`Work` (the transcription and its options), so no options live in module
-state. A task never raises: a start that cannot even be simulated is a failed run.
+with it as a :class:`Work` (the options objects), so no options live in module state. A task
+never raises: a start that cannot even be simulated is a failed run.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Optional
 
 import numpy as np
@@ -18,7 +18,7 @@ from ..guess import Guess, perturb
 from ..mesh import Mesh
 from ..solution import Solution
 from ..solvers.registry import SolverOptions
-from ..transcriptions.registry import make_transcription, split_options
+from ..transcriptions.registry import Discretization, make_transcription
 from .refine import refine
 
 __all__ = ["Run", "Work", "setup", "screen", "hop", "polish", "HOP_SCALES"]
@@ -32,17 +32,21 @@ _PROCESS: dict = {}
 
 @dataclass(frozen=True)
 class Work:
-    """What every task of one search needs: the transcription (`method`), the options of the
-    polish and the result (`options`) and those of the screen and the hops (`screen_options`,
-    `options` updated by the screen's own)."""
+    """What every task of one search needs: the discretization and the solver options of the
+    polish and the result, and the discretization of the screen and the hops (`screening`;
+    None: the same). The screen and the hops solve with `solver` unverified."""
 
-    method: str
-    options: dict
-    screen_options: dict = field(default_factory=dict)
+    discretization: Discretization
+    solver: SolverOptions
+    screening: Optional[Discretization] = None
 
     @property
-    def screen(self) -> dict:
-        return {**self.options, **self.screen_options}
+    def screen(self) -> Discretization:
+        return self.discretization if self.screening is None else self.screening
+
+    @property
+    def screen_solver(self) -> SolverOptions:
+        return replace(self.solver, verify=False)
 
 
 @dataclass
@@ -106,10 +110,9 @@ def _transcription(work: Work, mesh):
     """This process's screen transcription of `mesh` (built once; the polish builds its own)."""
     mesh = Mesh.coerce(mesh)
     cache = _PROCESS["transcriptions"]
-    key = (work.method, repr(sorted(work.screen.items())), mesh.fractions)
+    key = (work.screen, mesh.fractions)
     if key not in cache:
-        build, _ = split_options(work.screen)
-        cache[key] = make_transcription(_PROCESS["problem"], work.method, mesh, **build)
+        cache[key] = make_transcription(_PROCESS["problem"], mesh, work.screen)
     return cache[key]
 
 
@@ -133,8 +136,7 @@ def screen(work: Work, index: int, mesh) -> Run:
     start = time.perf_counter()
     try:
         guess = _PROCESS["make_start"](_PROCESS["problem"], index)
-        _, run = split_options(work.screen)
-        sol = _transcription(work, mesh).solve(guess, solver=SolverOptions(**{**run, "verify": False}))
+        sol = _transcription(work, mesh).solve(guess, solver=work.screen_solver)
         return as_run(index, sol, time.perf_counter() - start)
     except Exception as exc:         # a start that cannot even be simulated is a failed run
         return _failed(index, start, exc)
@@ -154,7 +156,6 @@ def hop(work: Work, index: int, screened: Run, mesh, hops: int, seed: int,
     """
     start = time.perf_counter()
     rng = np.random.default_rng([seed, index])
-    _, run = split_options(work.screen)
     tr = _transcription(work, mesh)
     incumbent, accepted, tried, spent, idle = screened, 0, 0, 0, 0
     for k in range(hops):
@@ -164,7 +165,7 @@ def hop(work: Work, index: int, screened: Run, mesh, hops: int, seed: int,
         try:
             guess = perturb(incumbent.guess(), rng, HOP_SCALES[k % len(HOP_SCALES)],
                             _PROCESS["problem"].tf_bounds, knots=int(rng.integers(4, 25)))
-            sol = tr.solve(guess, solver=SolverOptions(**{**run, "verify": False}))
+            sol = tr.solve(guess, solver=work.screen_solver)
         except Exception:                 # a perturbation that cannot be solved is a failed hop
             continue
         spent += int(sol.stats.get("iterations", 0)) * tr.intervals
@@ -181,8 +182,8 @@ def polish(work: Work, index: int, run: Run, mesh, refine_options: dict) -> Run:
     the run returned keeps its solution."""
     start = time.perf_counter()
     try:
-        sol = refine(_PROCESS["problem"], work.method, mesh, run.guess(), **refine_options,
-                     **work.options)
+        sol = refine(_PROCESS["problem"], mesh, run.guess(), work.discretization, work.solver,
+                     **refine_options)
         return as_run(index, sol, time.perf_counter() - start, keep=True)
     except Exception as exc:
         return _failed(index, start, exc)

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Callable, Optional
 
 import numpy as np
@@ -29,7 +29,7 @@ import numpy as np
 from ..mesh import Mesh
 from ..solution import Solution
 from ..solvers.registry import SolverOptions
-from ..transcriptions.registry import make_transcription, split_options
+from ..transcriptions.registry import Discretization, make_transcription
 from . import runs
 from .cluster import SAME_OPTIMUM, cluster, objectives
 from .grid import ScreenGrid
@@ -212,11 +212,11 @@ def _screen(pool: Pool, work: runs.Work, mesh, config: Search, jobs: int, t0: fl
     return done, evidence, cut, again
 
 
-def search(make_problem: Callable[[], object], make_start, *, method: str = "multiple-shooting",
-           mesh=50, config: Search = Search(), jobs: int = 1,
-           screen_options: Optional[dict] = None, grid: Optional[ScreenGrid] = None,
-           horizon: Optional[float] = None,
-           progress: Optional[Callable[[int, int, float], None]] = None, **options) -> Solution:
+def search(make_problem: Callable[[], object], make_start, *, mesh=50, config: Search = Search(),
+           jobs: int = 1, discretization: Discretization = Discretization(),
+           solver: SolverOptions = SolverOptions(), screen: Optional[Discretization] = None,
+           grid: Optional[ScreenGrid] = None, horizon: Optional[float] = None,
+           progress: Optional[Callable[[int, int, float], None]] = None) -> Solution:
     """Screen, hop, polish (see the module docstring); return the best polished solution.
 
     Parameters
@@ -226,15 +226,17 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
         platform cannot fork).
     make_start : callable
         ``make_start(problem, i) -> Guess``, the i-th start; it must depend on i only.
-    method, mesh : str, Mesh or int
-        Transcription and grid of the screen and the hops.
+    mesh : Mesh or int
+        Grid of the screen and the hops.
     config : Search
         The search's settings.
     jobs : int
         Worker processes (the answer does not depend on it).
-    screen_options : dict, optional
-        Transcription and solve options of the screen and the hops over `options` (e.g. one
-        RK4 step per interval and compiled kernels); the polish and the result use `options`.
+    discretization, solver : Discretization, SolverOptions
+        The options of the polish and the result.
+    screen : Discretization, optional
+        The discretization of the screen and the hops (e.g. one RK4 step per interval and
+        compiled kernels; default `discretization`); they solve with `solver`, unverified.
         Compiled kernels are built here once before the workers start.
     grid, horizon : ScreenGrid, float, optional
         The screen's grid from the estimated `horizon` (`mesh` and the screen's substeps are
@@ -243,8 +245,6 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
         most; the record's ``regrids`` lists the grids).
     progress : callable, optional
         ``progress(done, total, best)`` after every screened start (`total` is ``max_starts``).
-    **options
-        Transcription and solve options of the polish and the result.
 
     Returns
     -------
@@ -260,13 +260,13 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
         ``spread``.
     """
     t0 = time.monotonic()
-    screen_options = dict(screen_options or {})
     regrids = []
     if grid is not None:
-        (mesh, screen_options["substeps"]) = layout = grid.at(horizon)
+        (mesh, substeps) = layout = grid.at(horizon)
+        screen = replace(screen or discretization, substeps=substeps)
         regrids.append({"horizon": float(horizon), "intervals": layout[0], "substeps": layout[1],
                         "why": grid.describe(layout, horizon)})
-    work = runs.Work(method, dict(options), screen_options)
+    work = runs.Work(discretization, solver, screen)
     t_build = 0.0
     best_so_far = [math.inf]
 
@@ -274,9 +274,9 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
         """Compile once here (to the disk cache), not once per worker."""
         tic = time.monotonic()
         if jobs > 1:
-            for phase in (work.screen, work.options):
-                if phase.get("compile"):
-                    make_transcription(make_problem(), method, mesh, **split_options(phase)[0])
+            for phase in (work.screen, work.discretization):
+                if phase.compile:
+                    make_transcription(make_problem(), mesh, phase)
         return time.monotonic() - tic
 
     def finer(done):
@@ -305,7 +305,7 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
             if layout is None:
                 break
             mesh = layout[0]
-            work = runs.Work(method, work.options, {**work.screen_options, "substeps": layout[1]})
+            work = runs.Work(work.discretization, work.solver, replace(work.screen, substeps=layout[1]))
             best_so_far[0] = math.inf
             t_build += prepare(work, mesh)
         t_screen = time.monotonic()
@@ -339,7 +339,7 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
         "starts": n_screen,
         "objectives": [float(r.objective) for r in screened],
         "statuses": [r.status for r in screened],
-        "methods": [method] * n_screen,
+        "methods": [work.screen.method] * n_screen,
         "optima": [{"objective": float(values[g[0]]), "count": len(g)} for g in cluster(values, config.rel)],
         "reached_best": sum(1 for i in best_group if i < n_screen),
         **sure,
@@ -352,7 +352,7 @@ def search(make_problem: Callable[[], object], make_start, *, method: str = "mul
         "polished": [{"start": int(i), "objective": float(r.objective), "status": r.status,
                       "intervals": r.intervals} for i, r in zip(heads, polished)],
         "intervals": Mesh.coerce(mesh).intervals,
-        "substeps": int(work.screen.get("substeps", 1)),
+        "substeps": work.screen.substeps,
         "regrids": regrids,
         "jobs": int(jobs),
         "cut": bool(cut),
@@ -403,9 +403,7 @@ def _polish(pool, work, candidates, heads, mesh, config: Search, jobs: int) -> l
 def _answer(problem, work: runs.Work, winner: runs.Run, mesh) -> Solution:
     """The winner's own solution on its grid, in this process; a failed search's first start
     solved here (so that a failure is still a complete Solution)."""
-    build, run = split_options(work.options)
+    tr = make_transcription(problem, winner.mesh or mesh, work.discretization)
     if winner.solution is not None:
-        tr = make_transcription(problem, work.method, winner.mesh or mesh, **build)
         return tr.revive(winner.solution)
-    tr = make_transcription(problem, work.method, winner.mesh or mesh, **build)
-    return tr.solve(winner.guess() if winner.t is not None else None, solver=SolverOptions(**run))
+    return tr.solve(winner.guess() if winner.t is not None else None, solver=work.solver)

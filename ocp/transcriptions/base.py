@@ -65,20 +65,17 @@ class Transcription:
     problem : OCP
     mesh : Mesh or int
         Mesh, or a number of uniform intervals.
-    expand : bool
-        Expand the interval kernel to SX before mapping (faster evaluation;
-        set False for models with nodes that cannot be expanded).
-    derivatives : {"structured", "casadi"}
-        "structured" (default): IPOPT gets the NLP's gradient, Jacobian and Hessian
-        assembled from ONE interval's symbolic derivatives (:mod:`ocp.derivatives.structured`);
-        "casadi": CasADi's AD of the whole NLP. Both are exact. "structured" falls back to
-        "casadi" (with a warning) when the kernel cannot be written in SX.
-    compile : bool, optional
-        Compile the interval kernel and its derivatives to C, cached on disk
-        (:mod:`ocp.derivatives.codegen`); falls back to pure CasADi when no compiler works.
-        Default: ``$OCP_COMPILE``, else off. Needs ``derivatives="structured"``.
-    threads : int
-        Threads evaluating the mapped interval functions (structured derivatives only).
+    discretization : Discretization
+        The subclass reads its own fields; the base its evaluation settings:
+        ``expand`` (expand the interval kernel to SX before mapping: faster evaluation; False
+        for models with nodes that cannot be expanded), ``derivatives`` ("structured": IPOPT
+        gets the NLP's gradient, Jacobian and Hessian assembled from ONE interval's symbolic
+        derivatives, :mod:`ocp.derivatives.structured`; "casadi": CasADi's AD of the whole NLP;
+        both exact, and "structured" falls back to "casadi" with a warning when the kernel
+        cannot be written in SX), ``compile`` (compile the interval kernel and its derivatives
+        to C, cached on disk, :mod:`ocp.derivatives.codegen`, falling back to pure CasADi when
+        no compiler works; None: ``$OCP_COMPILE``, else off; needs "structured") and
+        ``threads`` (evaluating the mapped interval functions; structured derivatives only).
 
     Attributes
     ----------
@@ -97,9 +94,10 @@ class Transcription:
 
     Notes
     -----
-    Subclasses set `name`, `option_names`, `n_inner` and implement
-    :meth:`interval_kernel`, :meth:`inner_fractions`, :meth:`dense_state`
-    and :meth:`costate_points`.
+    Subclasses set `name`, `option_names` (the fields of the Discretization they read),
+    `n_inner` and implement :meth:`interval_kernel`, :meth:`inner_fractions`,
+    :meth:`dense_state` and :meth:`costate_points`; :meth:`check` rejects field combinations
+    a subclass cannot take.
     """
 
     name = ""
@@ -108,22 +106,18 @@ class Transcription:
     #: Control values per interval (1: piecewise constant; the U block has nu * n_controls rows).
     n_controls = 1
 
-    def __init__(self, problem, mesh, expand: bool = True, derivatives: str = "structured",
-                 compile: Optional[bool] = None, threads: int = 1):
+    def __init__(self, problem, mesh, discretization):
         start = time.perf_counter()
-        if derivatives not in DERIVATIVES:
-            raise ValueError(f"derivatives must be one of {DERIVATIVES}, got {derivatives!r}")
-        if int(threads) != threads or threads < 1:
-            raise ValueError(f"threads must be a positive integer, got {threads}")
         self.problem = problem
         self.mesh = Mesh.coerce(mesh)
-        self.expand = bool(expand)
-        self.derivatives = derivatives
-        self.threads = int(threads)
+        self.expand = discretization.expand
+        self.derivatives = discretization.derivatives
+        self.threads = discretization.threads
+        compile = discretization.compile
         kernel = self.interval_kernel()
         self.kernel = kernel.expand() if self.expand else kernel
         self.local = None
-        if derivatives == "structured":
+        if self.derivatives == "structured":
             try:
                 self.local = local_derivatives(self, default_compile() if compile is None else compile)
             except RuntimeError as err:   # e.g. a kernel with nodes that have no SX form
@@ -141,6 +135,11 @@ class Transcription:
         self.build_seconds = time.perf_counter() - start
 
     # ----------------------------------------------------------------- hooks
+    @classmethod
+    def check(cls, discretization) -> None:
+        """Raise ValueError, naming the field, for a Discretization this transcription cannot
+        take (called when a Discretization naming it is made)."""
+
     def interval_kernel(self) -> ca.Function:
         """Return the interval kernel (see module docstring)."""
         raise NotImplementedError

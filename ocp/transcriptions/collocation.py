@@ -123,21 +123,17 @@ class DirectCollocation(Transcription):
     ----------
     problem : OCP
     mesh : Mesh or int
-    degree : int
-        Number of collocation points per interval (1..9).
-    scheme : {"legendre", "radau"}
-    controls : {"constant", "polynomial", "continuous"}
-        "constant" (default): one control value per interval. "polynomial": a value at every
-        collocation point, i.e. a polynomial of degree d-1 per interval, discontinuous at the
-        nodes (as Dymos and GPOPS-II do); bounds hold at the collocation points, and a path
-        constraint at a node (and at tf) uses the polynomial extrapolated there.
-        "continuous": the same polynomials, with one linear constraint per inner node and
-        control, interval k's polynomial extrapolated to its end equal to interval k+1's
-        extrapolated to its start (:meth:`control_link`); degree >= 2.
-    expand : bool
-        See :class:`~ocp.transcriptions.base.Transcription`.
-    **engine
-        ``derivatives``, ``compile``, ``threads``: see :class:`~ocp.transcriptions.base.Transcription`.
+    discretization : Discretization
+        Its ``degree`` (collocation points per interval, 1..9), ``scheme`` ("legendre" or
+        "radau"), ``check_points`` and ``controls``, and the evaluation settings of
+        :class:`~ocp.transcriptions.base.Transcription`. ``controls``: "constant" (default)
+        one control value per interval; "polynomial" a value at every collocation point, i.e.
+        a polynomial of degree d-1 per interval, discontinuous at the nodes (as Dymos and
+        GPOPS-II do); bounds hold at the collocation points, and a path constraint at a node
+        (and at tf) uses the polynomial extrapolated there; "continuous" the same polynomials,
+        with one linear constraint per inner node and control, interval k's polynomial
+        extrapolated to its end equal to interval k+1's extrapolated to its start
+        (:meth:`control_link`); degree >= 2.
 
     Notes
     -----
@@ -157,21 +153,20 @@ class DirectCollocation(Transcription):
     name = "collocation"
     option_names = ("degree", "scheme", "check_points", "controls")
 
-    def __init__(self, problem, mesh, degree: int = 3, scheme: str = "legendre",
-                 check_points: int = 0, controls: str = "constant", expand: bool = True, **engine):
-        if int(check_points) != check_points or check_points < 0:
-            raise ValueError(f"check_points must be a non-negative integer, got {check_points}")
-        if controls not in CONTROLS:
-            raise ValueError(f"controls must be one of {CONTROLS}, got {controls!r}")
-        if controls == "continuous" and degree == 1:
-            raise ValueError("controls='continuous' needs degree >= 2 (a degree-0 polynomial "
-                             "continuous at every node is one constant)")
-        self.check_points = int(check_points)
-        self.table = collocation_scheme(degree, scheme)
-        self.degree, self.scheme, self.n_inner = self.table.degree, scheme, self.table.degree
-        self.controls = controls
-        self.n_controls = 1 if controls == "constant" else self.degree
-        super().__init__(problem, mesh, expand=expand, **engine)
+    @classmethod
+    def check(cls, discretization) -> None:
+        if discretization.controls == "continuous" and discretization.degree == 1:
+            raise ValueError("Discretization.controls='continuous' needs degree >= 2 (a degree-0 "
+                             "polynomial continuous at every node is one constant)")
+
+    def __init__(self, problem, mesh, discretization):
+        d = discretization
+        self.check_points = d.check_points
+        self.table = collocation_scheme(d.degree, d.scheme)
+        self.degree, self.scheme, self.n_inner = self.table.degree, d.scheme, self.table.degree
+        self.controls = d.controls
+        self.n_controls = 1 if d.controls == "constant" else self.degree
+        super().__init__(problem, mesh, discretization)
 
     def control_fractions(self) -> np.ndarray:
         return np.array([0.5]) if self.controls == "constant" else self.table.tau.copy()

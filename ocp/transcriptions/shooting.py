@@ -19,16 +19,12 @@ class MultipleShooting(Transcription):
     ----------
     problem : OCP
     mesh : Mesh or int
-    substeps : int
-        RK4 steps per interval (M >= 1).
-    check_points : int
-        Also enforce the path constraints at this many RK sub-step states inside each
-        interval, equally spaced: ``check_points + 1`` must divide `substeps` (default 0:
-        at the nodes only; ``substeps - 1``: at every sub-step).
-    expand : bool
-        See :class:`~ocp.transcriptions.base.Transcription`.
-    **engine
-        ``derivatives``, ``compile``, ``threads``: see :class:`~ocp.transcriptions.base.Transcription`.
+    discretization : Discretization
+        Its ``substeps`` (RK4 steps per interval, M >= 1) and ``check_points`` (also enforce
+        the path constraints at this many RK sub-step states inside each interval, equally
+        spaced: ``check_points + 1`` must divide ``substeps``; 0: at the nodes only;
+        ``substeps - 1``: at every sub-step), and the evaluation settings of
+        :class:`~ocp.transcriptions.base.Transcription`.
 
     Notes
     -----
@@ -43,16 +39,18 @@ class MultipleShooting(Transcription):
     option_names = ("substeps", "check_points")
     n_inner = 0
 
-    def __init__(self, problem, mesh, substeps: int = 1, check_points: int = 0,
-                 expand: bool = True, **engine):
-        if int(substeps) != substeps or substeps < 1:
-            raise ValueError(f"substeps must be a positive integer, got {substeps}")
-        if int(check_points) != check_points or check_points < 0 or substeps % (check_points + 1):
-            raise ValueError(f"check_points + 1 must divide substeps ({substeps}), got {check_points}")
-        self.substeps = int(substeps)
-        self.check_points = int(check_points)
+    @classmethod
+    def check(cls, discretization) -> None:
+        d = discretization
+        if d.substeps % (d.check_points + 1):
+            raise ValueError(f"Discretization.check_points + 1 must divide substeps ({d.substeps}) "
+                             f"for multiple shooting, got {d.check_points}")
+
+    def __init__(self, problem, mesh, discretization):
+        self.substeps = discretization.substeps
+        self.check_points = discretization.check_points
         self.step = rk4_step(problem)
-        super().__init__(problem, mesh, expand=expand, **engine)
+        super().__init__(problem, mesh, discretization)
 
     def interval_kernel(self) -> ca.Function:
         pr = self.problem

@@ -15,7 +15,7 @@ CASES = [("transfer-circle", "multiple-shooting"), ("transfer-circle", "collocat
 
 def _project(built, method, n, guess):
     sv = built.spec.solver
-    return ocp.solve(built.problem, method, n, guess=guess, substeps=sv["substeps"], degree=sv["degree"],
+    return ocp.solve(built.problem, n, guess, method=method, substeps=sv["substeps"], degree=sv["degree"],
                      ipopt={"max_iter": sv["max_iter"]}, verify=False, compile=False)
 
 

@@ -26,7 +26,8 @@ def cache(tmp_path, monkeypatch):
 
 
 def _solve(method, compile):
-    tr = ocp.make_transcription(benchmark_problem(), method, 20, substeps=2, compile=compile)
+    tr = ocp.make_transcription(benchmark_problem(), 20,
+                                ocp.Discretization(method=method, substeps=2, compile=compile))
     return tr, tr.solve(solver=UNVERIFIED)
 
 
@@ -79,17 +80,18 @@ def test_a_new_body_on_a_known_curve_compiles_nothing(cache):
     circle loads the first one's libraries, and they give the second body's own optimum."""
     from fluid_ocp.models.parameters import fig3
 
-    first = ocp.make_transcription(_transfer(), "multiple-shooting", 20, substeps=1, compile=True)
+    first = ocp.make_transcription(_transfer(), 20, ocp.Discretization(substeps=1, compile=True))
     assert first.compiled
     derivatives.forget()                      # a new process would start like this
     compiled, hits = codegen.STATS["compiled"], codegen.STATS["disk_hits"]
     other = _transfer(fig3().replace(M=1.2, I=0.6, m=0.9, I_r=0.8, lambda1=0.4, lambda2=1.7,
                                      lambda6=0.6, Gamma=0.8, mu=0.18, nu=0.12), 0.35)
-    tr = ocp.make_transcription(other, "multiple-shooting", 20, substeps=1, compile=True)
+    tr = ocp.make_transcription(other, 20, ocp.Discretization(substeps=1, compile=True))
     assert tr.compiled
     assert codegen.STATS["compiled"] == compiled and codegen.STATS["disk_hits"] == hits + 1
     sol = tr.solve(solver=UNVERIFIED)
-    pure = ocp.make_transcription(other, "multiple-shooting", 20, substeps=1, compile=False).solve(solver=UNVERIFIED)
+    pure = ocp.make_transcription(other, 20, ocp.Discretization(substeps=1, compile=False)).solve(
+        solver=UNVERIFIED)
     assert sol.success and pure.success
     assert abs(sol.objective - pure.objective) <= 1e-8 * abs(pure.objective)
     assert sol.stats["iterations"] == pure.stats["iterations"]
@@ -99,9 +101,9 @@ def test_a_compile_is_logged_once_and_a_cache_hit_not_at_all(cache, caplog):
     import logging
 
     with caplog.at_level(logging.INFO, logger=codegen.__name__):
-        ocp.make_transcription(_transfer(), "multiple-shooting", 10, substeps=1, compile=True)
+        ocp.make_transcription(_transfer(), 10, ocp.Discretization(substeps=1, compile=True))
         derivatives.forget()
-        ocp.make_transcription(_transfer(), "multiple-shooting", 10, substeps=1, compile=True)
+        ocp.make_transcription(_transfer(), 10, ocp.Discretization(substeps=1, compile=True))
     lines = [r.getMessage() for r in caplog.records if r.name == codegen.__name__]
     assert lines == ["compiling kernels for kinem_1_circle, multiple-shooting substeps=1 "
                      "check_points=0 (once)"]
@@ -116,10 +118,10 @@ def test_an_open_progress_display_writes_the_compile_line(cache):
 
     shown, quiet = io.StringIO(), io.StringIO()
     with Progress("t", 1, stream=quiet, quiet=True):
-        ocp.make_transcription(benchmark_problem(), "multiple-shooting", 10, substeps=3, compile=True)
+        ocp.make_transcription(benchmark_problem(), 10, ocp.Discretization(substeps=3, compile=True))
     derivatives.forget()
     with Progress("t", 1, stream=shown):
-        ocp.make_transcription(benchmark_problem(), "multiple-shooting", 10, substeps=5, compile=True)
+        ocp.make_transcription(benchmark_problem(), 10, ocp.Discretization(substeps=5, compile=True))
     assert quiet.getvalue() == ""
     assert shown.getvalue().splitlines() == [
         "compiling kernels for f, multiple-shooting substeps=5 check_points=0 (once)"]

@@ -31,8 +31,8 @@ PROBLEMS = {"free-time": benchmark_problem, "fixed-time": _fixed_time_problem}
 
 
 def _functions(problem, method, derivatives, **options):
-    tr = ocp.make_transcription(problem, method, 7, substeps=2, derivatives=derivatives, compile=False,
-                                **options)
+    tr = ocp.make_transcription(problem, 7, ocp.Discretization(method=method, substeps=2, derivatives=derivatives,
+                                                               compile=False, **options))
     solver = nlpsol(tr, {"print_level": 0, "sb": "yes"})
     return tr, {name: solver.get_function(name) for name in ("nlp_grad_f", "nlp_jac_g", "nlp_hess_l")}
 

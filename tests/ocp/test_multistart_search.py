@@ -3,7 +3,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from fluid_ocp.ocp import OCP
+from fluid_ocp.ocp import OCP, Discretization, SolverOptions
 from fluid_ocp.ocp import Transcription
 from fluid_ocp.ocp.guess import linear_guess
 from fluid_ocp.ocp.search import strategy
@@ -14,6 +14,7 @@ from fluid_ocp.ocp.search.strategy import Search, search
 # Two local minima: x(1) near -1 (phi ~ -0.30, the lower) and near +1 (phi ~ +0.30).
 _ROOTS = np.sort(np.roots([4.0, 0.0, -4.0, 0.3]).real)           # phi'(x) = 4x(x^2 - 1) + 0.3
 LOW, HIGH = ((r**2 - 1) ** 2 + 0.3 * r for r in (_ROOTS[0], _ROOTS[2]))
+UNVERIFIED = SolverOptions(verify=False)
 
 
 def two_basins() -> OCP:
@@ -36,7 +37,7 @@ class Starts:
 
 def _run(levels, jobs=1, starts=None, **config):
     n = starts or len(levels)
-    return search(two_basins, Starts(levels), mesh=8, jobs=jobs, verify=False,
+    return search(two_basins, Starts(levels), mesh=8, jobs=jobs, solver=UNVERIFIED,
                   config=Search(**{"min_starts": n, "max_starts": n, **config}))
 
 
@@ -71,13 +72,13 @@ def test_the_chance_of_a_missed_basin_is_w_over_n_minus_one_in_the_tail():
 def test_the_screen_stops_by_its_rule_the_same_for_any_jobs():
     # every start in the same basin: 1 / (n - 1) <= 0.05 first at n = 24 (decisions at 16, 24)
     for jobs in (1, 2):
-        sol = search(two_basins, Starts([-0.5]), mesh=8, jobs=jobs, verify=False,
+        sol = search(two_basins, Starts([-0.5]), mesh=8, jobs=jobs, solver=UNVERIFIED,
                      config=Search(min_starts=16, max_starts=100, batch=8))
         assert sol.multistart["starts"] == 24 and sol.multistart["stopped_at"]["missed"] <= 0.05
 
 
 def test_the_work_cap_stops_the_screen():
-    sol = search(two_basins, Starts([1.5, -1.0]), mesh=8, verify=False,
+    sol = search(two_basins, Starts([1.5, -1.0]), mesh=8, solver=UNVERIFIED,
                  config=Search(min_starts=2, max_starts=100, batch=2, max_work=1))
     assert sol.multistart["starts"] == 2 and sol.multistart["stopped_at"]["work"] > 1
 
@@ -89,10 +90,10 @@ def test_same_result_for_any_number_of_jobs():
 
 
 def test_a_clock_cap_cuts_the_screen_and_says_so():
-    sol = search(two_basins, Starts([1.5, -1.0]), mesh=8, verify=False,
+    sol = search(two_basins, Starts([1.5, -1.0]), mesh=8, solver=UNVERIFIED,
                  config=Search(min_starts=2, max_starts=6, batch=2, max_seconds=60.0))
     assert sol.multistart["starts"] == 6 and sol.multistart["cut"] is False
-    sol = search(two_basins, Starts([1.5, -1.0]), mesh=8, verify=False,
+    sol = search(two_basins, Starts([1.5, -1.0]), mesh=8, solver=UNVERIFIED,
                  config=Search(min_starts=2, max_starts=6, batch=2, max_seconds=1e-9))
     assert sol.multistart["starts"] == 2 and sol.multistart["cut"] is True
 
@@ -142,8 +143,8 @@ def _rk4_end(steps: int) -> float:
 
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_the_screen_uses_its_own_options_and_the_result_the_problems(jobs):
-    sol = search(_growth, Starts([-0.5]), mesh=8, jobs=jobs, substeps=4,
-                 screen_options={"substeps": 1}, verify=False,
+    sol = search(_growth, Starts([-0.5]), mesh=8, jobs=jobs, discretization=Discretization(substeps=4),
+                 screen=Discretization(substeps=1), solver=UNVERIFIED,
                  config=Search(min_starts=1, max_starts=1, pilot=1, polish=1, max_passes=1))
     screened = sol.multistart["objectives"][0]
     # 1 RK4 step per interval (to IPOPT's accuracy: the control ends ~1e-9 inside its bound)
@@ -163,7 +164,7 @@ def _two_basins_drifting() -> OCP:
 
 @pytest.mark.parametrize("finish, intervals", [(1, [8, 32]), (None, [32, 32])])
 def test_a_staged_polish_finishes_only_the_lowest_candidates(finish, intervals):
-    sol = search(_two_basins_drifting, Starts([1.5, -1.0]), mesh=8, verify=False,
+    sol = search(_two_basins_drifting, Starts([1.5, -1.0]), mesh=8, solver=UNVERIFIED,
                  config=Search(min_starts=2, max_starts=2, pilot=2, polish=2, finish=finish,
                                first_passes=1, max_passes=3, tol=1e-14, polish_within=1.0))
     ms = sol.multistart
@@ -190,7 +191,7 @@ def _ripple_minimum(lo, hi):
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_hops_reach_a_basin_no_start_reached(jobs):
     # both starts end in the basin near x(1) = 0.5; perturbations of its optimum reach lower ones
-    kw = dict(mesh=8, jobs=jobs, verify=False)
+    kw = dict(mesh=8, jobs=jobs, solver=UNVERIFIED)
     one = dict(min_starts=2, max_starts=2, pilot=2)
     without = search(_ripples, Starts([0.5, 0.4]), config=Search(**one, hops=0), **kw)
     assert without.objective == pytest.approx(_ripple_minimum(0.2, 0.9), abs=1e-7)
@@ -204,7 +205,7 @@ def test_hops_reach_a_basin_no_start_reached(jobs):
 
 def test_a_hop_chain_ends_after_its_patience_runs_out():
     # from the lowest ripple no perturbation finds anything lower: the chain stops after 3 tries
-    kw = dict(mesh=8, verify=False)
+    kw = dict(mesh=8, solver=UNVERIFIED)
     sol = search(_ripples, Starts([1.6]), config=Search(min_starts=1, max_starts=1, pilot=1, hops=20,
                                                          hop_heads=1, seed=3, patience=3), **kw)
     assert sol.objective == pytest.approx(_ripple_minimum(1.2, 1.9), abs=1e-7)

@@ -22,7 +22,7 @@ UNVERIFIED = ocp.SolverOptions(nlp="fatrop", verify=False)
 
 
 def _both(problem, method, n, guess=None):
-    tr = ocp.make_transcription(problem, method, n)
+    tr = ocp.make_transcription(problem, n, ocp.Discretization(method=method))
     return tr.solve(guess), tr.solve(guess, solver=FATROP)
 
 
@@ -56,7 +56,7 @@ def test_fatrop_reaches_ipopt_optimum_on_named_transfer_from_same_start():
     from fluid_ocp.problems.build import build
 
     built = build(load_problem("transfer-circle"))
-    tr = ocp.make_transcription(built.problem, "multiple-shooting", 30, substeps=1)
+    tr = ocp.make_transcription(built.problem, 30, ocp.Discretization(substeps=1))
     first = tr.solve(built.guess)
     assert first.success
     start = replace(ocp.from_solution(first), lam_x=None, lam_g=None)
@@ -68,7 +68,7 @@ def test_fatrop_reaches_ipopt_optimum_on_named_transfer_from_same_start():
 @pytest.mark.parametrize("method", METHODS)
 def test_stage_layout_round_trips_the_engine_vector(method):
     """Engine w -> stage order (final time once per stage) -> engine w is the identity."""
-    tr = ocp.make_transcription(min_time_double_integrator(), method, 7)
+    tr = ocp.make_transcription(min_time_double_integrator(), 7, ocp.Discretization(method=method))
     stage = StageNLP(tr)
     w = np.arange(tr.w_layout.size, dtype=float)
     x, *_ = stage.to_stage(w, tr.lbw, tr.ubw, tr.lbg, tr.ubg)
@@ -80,7 +80,7 @@ def test_stage_layout_round_trips_the_engine_vector(method):
 
 
 def test_fatrop_iteration_limit_is_a_status():
-    sol = ocp.make_transcription(bryson_denham(), "collocation", 20).solve(
+    sol = ocp.make_transcription(bryson_denham(), 20, ocp.Discretization(method="collocation")).solve(
         solver=ocp.SolverOptions(nlp="fatrop", ipopt={"max_iter": 2}))
     assert sol.status == "iteration_limit" and not sol.success
     assert sol.return_status.startswith("fatrop:")
@@ -89,7 +89,7 @@ def test_fatrop_iteration_limit_is_a_status():
 def test_fatrop_unsupported_structure_is_a_failed_result():
     """A boundary condition coupling x(0) and x(tf) has no stage: a status, not a raise."""
     problem = linear_quadratic_coupled()
-    sol = ocp.make_transcription(problem, "multiple-shooting", 10).solve(solver=FATROP)
+    sol = ocp.make_transcription(problem, 10).solve(solver=FATROP)
     assert sol.status == "failed" and "couples" in sol.return_status
     assert np.isnan(sol.objective)
 
@@ -104,7 +104,7 @@ def test_fatrop_exception_is_a_failed_result():
     """A start fatrop cannot evaluate (NaN states) raises inside CasADi: a status, not a raise."""
     nan_start = ocp.Guess(state=lambda t: np.full((np.size(t), 2), np.nan),
                           control=lambda t: np.zeros((np.size(t), 1)), tf=1.0)
-    sol = ocp.make_transcription(bryson_denham(), "multiple-shooting", 10).solve(nan_start, solver=FATROP)
+    sol = ocp.make_transcription(bryson_denham(), 10).solve(nan_start, solver=FATROP)
     assert sol.status == "failed" and "exception" in sol.return_status
     assert np.isnan(sol.objective)
 
@@ -117,7 +117,7 @@ def test_fatrop_compiled_kernel_derivatives_equal_casadi_ad(method):
     the default stage derivatives never differentiate the kernel)."""
     runs = []
     for compile in (False, True):
-        tr = ocp.make_transcription(bryson_denham(), method, 15, compile=compile)
+        tr = ocp.make_transcription(bryson_denham(), 15, ocp.Discretization(method=method, compile=compile))
         assert (compiled_kernel(tr) is not None) == compile
         runs.append(tr.solve(solver=replace(UNVERIFIED, fatrop_derivatives="casadi")))
     plain, compiled = runs
@@ -137,12 +137,13 @@ def test_fatrop_on_compiled_kernels_compiles_only_its_lagrangian(method, tmp_pat
 
     monkeypatch.setenv("OCP_CACHE_DIR", str(tmp_path))
     structured.forget()
-    tr = ocp.make_transcription(bryson_denham(), method, 15, compile=True)
+    tr = ocp.make_transcription(bryson_denham(), 15, ocp.Discretization(method=method, compile=True))
     before = codegen.STATS["compiled"]
     compiled = tr.solve(solver=UNVERIFIED)
     assert codegen.STATS["compiled"] - before == 2
     structured.forget()
-    plain = ocp.make_transcription(bryson_denham(), method, 15).solve(solver=UNVERIFIED)
+    plain = ocp.make_transcription(bryson_denham(), 15, ocp.Discretization(method=method)).solve(
+        solver=UNVERIFIED)
     assert compiled.status == "solved"
     assert compiled.stats["iterations"] == plain.stats["iterations"]
     assert abs(compiled.objective - plain.objective) <= 1e-10 * abs(plain.objective)
@@ -159,7 +160,7 @@ def test_stage_derivatives_equal_casadi_ad_of_the_stage_nlp(case, method):
     point with random multipliers."""
     from fluid_ocp.ocp.derivatives.stage import StageDerivatives
 
-    tr = ocp.make_transcription(STAGE_CASES[case](), method, 6)
+    tr = ocp.make_transcription(STAGE_CASES[case](), 6, ocp.Discretization(method=method))
     stage = StageNLP(tr)
     sd = StageDerivatives(stage)
     x, p, f, g = (stage.nlp[k] for k in ("x", "p", "f", "g"))
@@ -182,7 +183,7 @@ def test_fatrop_structured_derivatives_give_the_same_iterates(method):
     CasADi's AD of the stage NLP."""
     runs = []
     for mode in ("casadi", "structured"):
-        tr = ocp.make_transcription(bryson_denham(), method, 15)
+        tr = ocp.make_transcription(bryson_denham(), 15, ocp.Discretization(method=method))
         runs.append(tr.solve(solver=replace(UNVERIFIED, fatrop_derivatives=mode)))
     ad, structured = runs
     assert structured.status == "solved"
@@ -212,7 +213,7 @@ def test_interval_and_end_lagrangian_functions_equal_casadi_ad_of_the_kernel(met
     """interval_lag / end_lag (gradient and upper Hessian of one interval's and of the end
     term's Lagrangian, from one graph) against CasADi's MX AD of the kernel and the end terms."""
     pr = _nonlinear_free_time_problem()
-    tr = ocp.make_transcription(pr, method, 4, substeps=2, compile=compile)
+    tr = ocp.make_transcription(pr, 4, ocp.Discretization(method=method, substeps=2, compile=compile))
     loc, F, rng = tr.local, tr.local.lagrangian(), np.random.default_rng(5)
     kernel = tr.kernel
     sym = [ca.MX.sym(kernel.name_in(i), kernel.sparsity_in(i)) for i in range(kernel.n_in())]
@@ -258,7 +259,7 @@ def test_fatrop_nlp_functions_equal_casadi_ad_of_the_stage_nlp(case, method):
                # no quadrature: f's Hessian is the end term's alone, on its own nonzeros
                "nonlinear-mayer": lambda: replace(_nonlinear_free_time_problem(), lagrange=None),
                "min-time-di": min_time_double_integrator}[case]()
-    tr = ocp.make_transcription(problem, method, 5)
+    tr = ocp.make_transcription(problem, 5, ocp.Discretization(method=method))
     tr.solve(solver=replace(UNVERIFIED, ipopt={"max_iter": 1}))
     state = tr.prepared("fatrop")
     solver = list(state.functions.values())[-1]

@@ -118,7 +118,8 @@ def test_multistart_guess_builders_are_used():
         calls.append(rng.standard_normal())
         return ocp.linear_guess(prob, tf=2.5)
 
-    sol = ocp.multistart(problem, starts=2, builders=[builder], mesh=10, verify=False)
+    sol = ocp.multistart(problem, starts=2, builders=[builder], mesh=10,
+                         solver=ocp.SolverOptions(verify=False))
     assert len(calls) == 1 and sol.multistart["starts"] == 2
 
 

@@ -59,7 +59,7 @@ def test_an_unregistered_solver_is_refused_naming_the_field():
 
 @pytest.mark.parametrize("method", METHODS)
 def test_a_registered_solver_reaches_ipopts_optimum_and_costates(tiny, method):
-    tr = ocp.make_transcription(bryson_denham(), method, 20)
+    tr = ocp.make_transcription(bryson_denham(), 20, ocp.Discretization(method=method))
     ipopt = tr.solve(solver=ocp.SolverOptions(verify=False))
     sol = tr.solve(solver=tiny)
     assert sol.status == "solved" and sol.return_status == "Solve_Succeeded", sol.message
@@ -69,7 +69,7 @@ def test_a_registered_solver_reaches_ipopts_optimum_and_costates(tiny, method):
 
 
 def test_the_transcription_keeps_one_state_per_solver_and_nothing_else(tiny):
-    tr = ocp.make_transcription(bryson_denham(), "multiple-shooting", 10)
+    tr = ocp.make_transcription(bryson_denham(), 10)
     attributes = set(vars(tr))
     tr.solve(solver=tiny)
     tr.solve(solver=tiny)
@@ -81,3 +81,13 @@ def test_the_one_call_solve_and_a_multistart_take_the_registered_solver(tiny):
     sol = ocp.solve(bryson_denham(), intervals=20, nlp=TinySQP.name, starts=2, verify=False)
     assert sol.multistart["statuses"] == ["solved", "solved"]
     assert sol.return_status == "Solve_Succeeded"
+
+
+def test_a_registered_solver_is_a_choice_of_problem_files(tiny):
+    from fluid_ocp.problems import ProblemError, from_dict, load_problem
+
+    data = load_problem("transfer-circle").data
+    with_nlp = lambda nlp: {**data, "solver": {**data.get("solver", {}), "nlp": nlp}}  # noqa: E731
+    assert from_dict(with_nlp(TinySQP.name)).solver["nlp"] == TinySQP.name
+    with pytest.raises(ProblemError, match=r"solver\.nlp: expected one of ipopt, fatrop, tiny-sqp, got 'snopt'"):
+        from_dict(with_nlp("snopt"))

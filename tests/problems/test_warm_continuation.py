@@ -15,7 +15,7 @@ UNVERIFIED = ocp.SolverOptions(verify=False)
 
 def _transcription(gamma):
     built = build(load_problem("transfer-circle").with_overrides({"parameters.Gamma": gamma}))
-    return built, ocp.make_transcription(built.problem, "multiple-shooting", 30, substeps=1)
+    return built, ocp.make_transcription(built.problem, 30, ocp.Discretization(substeps=1))
 
 
 def _neighbour_start(built):

@@ -30,7 +30,7 @@ def run(case, method, n, controls, retries, scaling=False):
     """Solve one case; returns a dict row."""
     extra = {"controls": controls} if method == "collocation" and controls != "constant" else {}
     start = time.process_time()
-    sol = ocp.solve(case.problem, method=method, intervals=n, degree=3, retries=retries,
+    sol = ocp.solve(case.problem, method=method, intervals=n, degree=3, retry=ocp.Retry(count=retries),
                     verify=False, scaling=scaling, **extra)
     return {"case": case.name, "method": method, "N": n, "status": sol.status,
             "objective": sol.objective, "error": abs(sol.objective - case.optimum),

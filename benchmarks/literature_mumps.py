@@ -31,7 +31,7 @@ def main(argv=None) -> int:
         for label, guess, ipopt in runs:
             start = time.process_time()
             sol = ocp.solve(pr, method="collocation", intervals=n, guess=guess, ipopt=ipopt,
-                            retries=0, verify=False)
+                            retry=ocp.Retry(count=0), verify=False)
             print(f"N={n} {label}: {sol.message}; T = {sol.tf:.8f}; "
                   f"CPU {time.process_time() - start:.2f} s")
     return 0

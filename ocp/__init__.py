@@ -15,7 +15,7 @@ from .options import Discretization, from_keywords
 from .problem import OCP
 from .search.multistart import multistart
 from .search.refine import refine
-from .search.retry import solve_with_retries
+from .search.retry import Retry
 from .solution import STATUS, Solution, map_status
 from .solvers.registry import SOLVERS, SolverOptions
 from .transcriptions.base import Transcription
@@ -32,6 +32,6 @@ __all__ = [
     "DirectCollocation", "CollocationScheme", "TRANSCRIPTIONS", "SOLVERS", "SolverOptions", "STATUS",
     "solve", "solve_single", "make_transcription", "refine", "multistart", "verify",
     "linear_guess", "simulate_guess", "from_solution", "perturb", "collocation_scheme",
-    "map_status", "solve_with_retries", "default_control", "estimate_tf",
+    "map_status", "Retry", "default_control", "estimate_tf",
     "target_miss", "package_version", "__version__",
 ]

@@ -8,7 +8,7 @@ from .guess import Guess
 from .options import Discretization, SolverOptions, from_keywords
 from .search.multistart import multistart
 from .search.refine import refine as refine_solve
-from .search.retry import solve_with_retries
+from .search.retry import Retry
 from .solution import Solution
 
 __all__ = ["solve"]
@@ -17,9 +17,8 @@ __all__ = ["solve"]
 def solve(problem, intervals=50, guess: Optional[Guess] = None, *, refine: bool = False,
           starts: int = 1, seed: int = 0, methods: Optional[Sequence[str]] = None,
           tol: float = 1e-6, max_passes: int = 5, refine_switches: Optional[float] = None,
-          retries: int = 3, retry_seconds: Optional[float] = None,
-          discretization: Optional[Discretization] = None, solver: Optional[SolverOptions] = None,
-          **options) -> Solution:
+          retry: Retry = Retry(), discretization: Optional[Discretization] = None,
+          solver: Optional[SolverOptions] = None, **options) -> Solution:
     """Transcribe and solve an OCP.
 
     Parameters
@@ -43,13 +42,11 @@ def solve(problem, intervals=50, guess: Optional[Guess] = None, *, refine: bool 
     refine_switches : float, optional
         Also halve the intervals around control switches (jumps above this fraction of the
         bound range) at every pass; implies `refine` (see :func:`ocp.search.refine.refine`).
-    retries : int
-        A single solve (no multistart, no refinement) that fails is retried at most this many
-        times with a perturbed guess, another horizon, the default guess, the other
-        transcription (:mod:`ocp.search.retry`); 0 turns the policy off. Every attempt is in
-        ``Solution.attempts``.
-    retry_seconds : float, optional
-        Wall-time budget of all attempts together (no new attempt starts after it).
+    retry : Retry
+        A single solve (no multistart, no refinement) that fails is retried by this policy
+        (:class:`ocp.search.retry.Retry`: at most ``count`` = 3 more attempts, with a perturbed
+        guess, another horizon, the default guess, the other transcription, within ``seconds``);
+        ``Retry(count=0)`` turns it off. Every attempt is in ``Solution.attempts``.
     discretization : Discretization, optional
         How the OCP becomes an NLP (default: :class:`~ocp.options.Discretization`'s defaults).
     solver : SolverOptions, optional
@@ -80,5 +77,4 @@ def solve(problem, intervals=50, guess: Optional[Guess] = None, *, refine: bool 
     if refine or refine_switches is not None:
         return refine_solve(problem, intervals, guess, discretization, solver, tol, max_passes,
                             switches=refine_switches)
-    return solve_with_retries(problem, intervals, guess, discretization, solver, retries=retries,
-                              seed=seed, retry_seconds=retry_seconds)
+    return retry.solve(problem, intervals, guess, discretization, solver, seed=seed)

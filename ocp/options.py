@@ -5,7 +5,8 @@
   interval functions are evaluated);
 - :class:`SolverOptions` (:mod:`ocp.solvers.registry`): how the NLP is solved (the solver and
   its options, verbosity, time limit, scaling, verification);
-- :class:`~ocp.search.retry.Retry`: what a failed single solve tries next;
+- :class:`~ocp.search.retry.Retry`: what a failed single solve tries next (``ocp.solve(...,
+  retry=Retry(count=0))``);
 - :class:`~ocp.search.strategy.Search`: how the global search screens, hops and polishes.
 
 Each sits beside the registry its names are checked against. The layers of the engine pass

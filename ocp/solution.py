@@ -177,7 +177,7 @@ class Solution:
     multistart : dict or None
         Multistart report (None for a single start).
     attempts : list of dict
-        The retry policy's attempts (:func:`ocp.search.retry.solve_with_retries`), in order, the last
+        The retry policy's attempts (:class:`ocp.search.retry.Retry`), in order, the last
         one being this solution; empty when no retry policy ran.
     w, lam_x, lam_g : ndarray
         Raw primal point and multipliers; `signature` identifies the grid.

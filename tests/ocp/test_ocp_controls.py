@@ -141,7 +141,7 @@ def test_time_argument_of_the_dynamics(method):
 
 def test_time_argument_of_a_path_constraint():
     sol = ocp.solve(_timed(path=True), method="collocation", intervals=5, controls="polynomial",
-                    retries=0)
+                    retry=ocp.Retry(count=0))
     t = np.linspace(0.0, 1.0, 51)
     assert sol.status == "solved" and abs(sol.objective - 1.0 / 3.0) < 1e-8
     assert np.max(np.abs(sol.control(t)[:, 0] - (1.0 - t))) < 1e-6

@@ -21,6 +21,7 @@ def _literature():
 
 
 STEERING = _literature().steering()   # Betts' linear tangent steering, T* = 0.55457088
+NO_RETRY = ocp.Retry(count=0)
 
 
 @pytest.mark.parametrize("intervals", [200, 400])
@@ -39,7 +40,7 @@ def test_steering_solves_from_the_zero_control_guess_without_retries():
     entries (sin u at u = 0), not the guess: the old zero-control, mid-bounds start solves."""
     pr = STEERING.problem
     guess = ocp.linear_guess(pr, tf=0.5 * sum(pr.tf_bounds), u=[0.0])
-    sol = ocp.solve(pr, method="collocation", intervals=200, guess=guess, retries=0, verify=False)
+    sol = ocp.solve(pr, method="collocation", intervals=200, guess=guess, retry=NO_RETRY, verify=False)
     assert sol.status == "solved" and abs(sol.tf - STEERING.optimum) < 1e-5
 
 
@@ -67,7 +68,7 @@ def test_brachistochrone_by_shooting_reaches_the_cycloid_from_the_default_guess(
     """From u = 0.55 pi multiple shooting ended "solved" at T = 6.444 (v < 0) at N = 50, 200
     and 400. N = 200: piecewise-constant controls are 1.3e-4 off at N = 50 (h^2)."""
     sol = ocp.solve(BRACHISTOCHRONE.problem, method="multiple-shooting", intervals=200,
-                    retries=0, verify=False)
+                    retry=NO_RETRY, verify=False)
     assert sol.status == "solved" and abs(sol.tf - np.pi) < 1e-4
 
 
@@ -90,7 +91,7 @@ NAN_GUESS = ocp.Guess(lambda t: np.tile([-1.0, 0.0], (np.size(t), 1)),
 
 
 def test_a_failing_solve_records_ipopt_status_and_message(tmp_path):
-    sol = ocp.solve(_sqrt_problem(), intervals=10, guess=NAN_GUESS, retries=0)
+    sol = ocp.solve(_sqrt_problem(), intervals=10, guess=NAN_GUESS, retry=NO_RETRY)
     assert sol.status == "failed" and sol.return_status == "Invalid_Number_Detected"
     assert sol.message.startswith("Invalid_Number_Detected after 0 iterations: NaN or Inf")
     saved = json.loads(json.dumps(sol.to_dict()))
@@ -99,7 +100,7 @@ def test_a_failing_solve_records_ipopt_status_and_message(tmp_path):
 
 def test_an_iteration_limit_says_so_with_the_last_violation():
     sol = ocp.solve(STEERING.problem, method="collocation", intervals=20, ipopt={"max_iter": 2},
-                    retries=0, verify=False)
+                    retry=NO_RETRY, verify=False)
     assert sol.status == "iteration_limit"
     assert sol.message.startswith("Maximum_Iterations_Exceeded after 2 iterations: iteration limit")
     assert "constraint violation" in sol.message
@@ -115,17 +116,25 @@ def test_retry_policy_recovers_a_failed_first_attempt(method):
     assert [a["attempt"] for a in sol.attempts] == list(range(1, len(sol.attempts) + 1))
 
 
+@pytest.mark.parametrize("method, other", [("multiple-shooting", "collocation"), ("collocation", "multiple-shooting")])
+def test_a_retry_policy_tries_only_its_own_steps_in_its_order(method, other):
+    policy = ocp.Retry(steps=("transcription", "default guess"), count=1)
+    sol = ocp.solve(_sqrt_problem(), method=method, intervals=10, guess=NAN_GUESS, retry=policy)
+    assert [a["change"] for a in sol.attempts] == ["as given", f"transcription {other}"]
+    assert sol.attempts[1]["method"] == other and sol.attempts[0]["status"] == "failed"
+
+
 def test_retry_budget_bounds_the_attempts():
     sol = ocp.solve(STEERING.problem, method="collocation", intervals=20, ipopt={"max_iter": 1},
-                    retries=2, verify=False)
+                    retry=ocp.Retry(count=2), verify=False)
     assert not sol.success and len(sol.attempts) == 3
     assert sol.attempts[0]["change"] == "default guess" and sol.attempts[1]["change"] == "perturbed"
 
 
 @pytest.mark.parametrize("method", ["multiple-shooting", "collocation"])
 def test_scaled_solve_returns_the_same_optimum_and_costates_in_user_units(method):
-    plain = ocp.solve(STEERING.problem, method=method, intervals=40, retries=0, verify=False)
-    scaled = ocp.solve(STEERING.problem, method=method, intervals=40, retries=0, verify=False,
+    plain = ocp.solve(STEERING.problem, method=method, intervals=40, retry=NO_RETRY, verify=False)
+    scaled = ocp.solve(STEERING.problem, method=method, intervals=40, retry=NO_RETRY, verify=False,
                        scaling=True)
     assert plain.success and scaled.success
     assert abs(scaled.tf - plain.tf) < 1e-9

@@ -1,5 +1,5 @@
-"""The options objects (ocp.options): frozen, checked when made, routed from flat keywords by
-their own field names."""
+"""The options objects (ocp.options, and the retry policy): frozen, checked when made, routed
+from flat keywords by their own field names."""
 import dataclasses
 import pickle
 
@@ -31,6 +31,10 @@ BAD = [
     (ocp.SolverOptions, "scaling", 1),
     (ocp.SolverOptions, "verify", "no"),
     (ocp.SolverOptions, "fatrop_derivatives", "exact"),
+    (ocp.Retry, "count", -1),
+    (ocp.Retry, "seconds", 0.0),
+    (ocp.Retry, "steps", ("perturbed", "restart")),
+    (ocp.Retry, "steps", ("horizon", "horizon")),
 ]
 
 

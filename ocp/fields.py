@@ -1,5 +1,11 @@
-"""Checks of the fields of the engine's options objects (:mod:`ocp.options`), each a ValueError
-that names the field, and :class:`Settings`, the read-only dict a frozen options object holds."""
+"""Checks of the fields of the engine's options objects (:mod:`ocp.options`), and
+:class:`Settings`, the read-only dict a frozen options object holds.
+
+Every check's parameters are ``owner``, the object being made (in its ``__post_init__``), and
+``field``, the name of one of its fields (then any bounds); it returns the field's value
+normalized (an ``int`` for an integral number, a ``bool`` for NumPy's) or raises ValueError
+naming ``Class.field``.
+"""
 
 from __future__ import annotations
 
@@ -33,7 +39,23 @@ def _name(owner, field: str) -> str:
 
 
 def integer(owner, field: str, lo: int, hi: Optional[int] = None) -> int:
-    """The field as an int in ``[lo, hi]`` (an integral number: ``2`` and ``2.0``, not True)."""
+    """The field as an int in ``[lo, hi]`` (an integral number: ``2`` and ``2.0``, not True).
+
+    Parameters
+    ----------
+    lo : int
+    hi : int, optional
+        No upper bound when None.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        Naming the field.
+    """
     value = getattr(owner, field)
     ok = (not isinstance(value, (bool, np.bool_)) and isinstance(value, (Integral, Real))
           and math.isfinite(value) and int(value) == value)
@@ -44,7 +66,22 @@ def integer(owner, field: str, lo: int, hi: Optional[int] = None) -> int:
 
 
 def choice(owner, field: str, choices: Collection[str]) -> str:
-    """The field, one of `choices` (a registry is read as it is now)."""
+    """The field, one of `choices` (a registry is read as it is now).
+
+    Parameters
+    ----------
+    choices : collection of str
+        E.g. a registry (its keys).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ValueError
+        Naming the field and the choices.
+    """
     value = getattr(owner, field)
     if not isinstance(value, str) or value not in choices:
         raise ValueError(f"{_name(owner, field)} must be one of {tuple(choices)}, got {value!r}")
@@ -52,7 +89,12 @@ def choice(owner, field: str, choices: Collection[str]) -> str:
 
 
 def flag(owner, field: str) -> bool:
-    """The field, True or False."""
+    """The field, True or False (Python's or NumPy's), as a bool.
+
+    Returns
+    -------
+    bool
+    """
     value = getattr(owner, field)
     if not isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{_name(owner, field)} must be True or False, got {value!r}")
@@ -60,12 +102,22 @@ def flag(owner, field: str) -> bool:
 
 
 def optional_flag(owner, field: str) -> Optional[bool]:
-    """The field, True, False or None."""
+    """The field, True, False or None.
+
+    Returns
+    -------
+    bool or None
+    """
     return None if getattr(owner, field) is None else flag(owner, field)
 
 
 def positive_or_none(owner, field: str) -> Optional[float]:
-    """The field, None or a finite number > 0."""
+    """The field, None or a finite number > 0, as a float.
+
+    Returns
+    -------
+    float or None
+    """
     value = getattr(owner, field)
     if value is None:
         return None
@@ -76,7 +128,12 @@ def positive_or_none(owner, field: str) -> Optional[float]:
 
 
 def settings(owner, field: str) -> Settings:
-    """The field, a mapping with string keys (None: empty), as a read-only copy."""
+    """The field, a mapping with string keys (None: empty), as a read-only copy.
+
+    Returns
+    -------
+    Settings
+    """
     value = getattr(owner, field)
     if value is None:
         return Settings()

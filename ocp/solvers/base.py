@@ -75,7 +75,18 @@ class RawResult:
 
     @classmethod
     def failed(cls, stats: dict, seconds: float = 0.0, build_seconds: float = 0.0) -> "RawResult":
-        """A solve that produced no iterate (the solver raised, or refused the problem)."""
+        """A solve that produced no iterate (the solver raised, or refused the problem).
+
+        Parameters
+        ----------
+        stats : dict
+            With ``return_status`` (the reason) and optionally ``status``.
+        seconds, build_seconds : float
+
+        Returns
+        -------
+        RawResult
+        """
         return cls(None, float("nan"), None, None, stats, seconds, build_seconds)
 
 

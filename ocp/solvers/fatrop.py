@@ -331,6 +331,18 @@ class FatropState:
         """The fatrop Function of `tr` for fatrop options `options` and derivatives `mode`
         (made once, then kept; the stage NLP is rebuilt when the mode changes).
 
+        Parameters
+        ----------
+        tr : Transcription
+        options : dict
+            fatrop's options (:func:`fatrop_options`).
+        verbose : bool
+        mode : {"structured", "casadi"}
+
+        Returns
+        -------
+        casadi.Function
+
         Raises
         ------
         UnsupportedStructure
@@ -364,6 +376,9 @@ class Fatrop(NLPSolver):
     and ``SolverOptions.fatrop`` (fatrop's own, passed through); ``fatrop_derivatives`` picks
     how its derivatives are formed (:data:`DERIVATIVES`). Piecewise-constant controls only, and
     no scaling. fatrop has no time limit: ``max_seconds`` is not enforced inside a fatrop run.
+    A result's ``stats["return_status"]`` is "fatrop: <flag> (...)" and ``stats["status"]``
+    the engine's (:func:`fatrop_status`); a problem without a stage-wise layout
+    (:class:`UnsupportedStructure`) is a failed result.
     """
 
     name = "fatrop"
@@ -379,9 +394,6 @@ class Fatrop(NLPSolver):
         return FatropState()
 
     def solve(self, state: FatropState, tr, start: Start, options) -> RawResult:
-        """Run fatrop from an engine-layout start; the result in the engine's layout, with
-        ``stats["return_status"]`` "fatrop: <flag> (...)" and ``stats["status"]`` the engine's
-        (:func:`fatrop_status`)."""
         fatrop = fatrop_options(options.ipopt, options.fatrop, options.verbose, start.warm)
         tic = time.perf_counter()
         try:

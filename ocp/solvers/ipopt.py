@@ -68,6 +68,12 @@ class IpoptState:
             CasADi's timing print and evaluation warnings.
         scale : (ndarray, ndarray), optional
             Variable and constraint scales ``(d, e)`` (:mod:`ocp.derivatives.scaling`).
+
+        Returns
+        -------
+        casadi.Function
+            CasADi's ``nlpsol`` with IPOPT, on the transcription's structured derivatives
+            when it has them.
         """
         ipopt = dict(ipopt)
         key = repr((sorted(ipopt.items()), bool(verbose),
@@ -97,6 +103,10 @@ def nlpsol(tr, ipopt: Optional[Mapping[str, object]] = None, verbose: bool = Fal
     ipopt : mapping, optional
         IPOPT's options, as given (none of the engine's defaults are added).
     verbose : bool
+
+    Returns
+    -------
+    casadi.Function
     """
     return tr.prepared(Ipopt.name).function(tr, ipopt or {}, verbose)
 

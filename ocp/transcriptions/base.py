@@ -138,7 +138,12 @@ class Transcription:
     @classmethod
     def check(cls, discretization) -> None:
         """Raise ValueError, naming the field, for a Discretization this transcription cannot
-        take (called when a Discretization naming it is made)."""
+        take (called when a Discretization naming it is made; the base takes any).
+
+        Parameters
+        ----------
+        discretization : Discretization
+        """
 
     def interval_kernel(self) -> ca.Function:
         """Return the interval kernel (see module docstring)."""
@@ -304,9 +309,21 @@ class Transcription:
         return self._structured
 
     def prepared(self, nlp: str) -> object:
-        """NLP solver `nlp`'s state on this transcription (its ``prepare``, made at the first
-        call and kept: the only thing a transcription keeps of a solver; the time counts as
-        build time). See :class:`ocp.solvers.base.NLPSolver`."""
+        """NLP solver `nlp`'s state on this transcription (see :class:`ocp.solvers.base.NLPSolver`).
+
+        Made by the solver's ``prepare`` at the first call and kept: the only thing a
+        transcription keeps of a solver. The time counts as build time.
+
+        Parameters
+        ----------
+        nlp : str
+            A key of :data:`ocp.solvers.registry.SOLVERS`.
+
+        Returns
+        -------
+        object
+            Whatever the solver's ``prepare`` returned.
+        """
         if nlp not in self._prepared:
             start = time.perf_counter()
             self._prepared[nlp] = SOLVERS[nlp].prepare(self)

@@ -13,9 +13,9 @@ import sys
 import time
 from pathlib import Path
 
-HELD = {"screen": ("fluid_ocp.ocp.search.multistart", "_screen_task"),
-        "hops": ("fluid_ocp.ocp.search.multistart", "_hop_task"),
-        "polish": ("fluid_ocp.ocp.search.multistart", "_polish_task"),
+HELD = {"screen": ("fluid_ocp.ocp.search.runs", "screen"),
+        "hops": ("fluid_ocp.ocp.search.runs", "hop"),
+        "polish": ("fluid_ocp.ocp.search.runs", "polish"),
         "sweep": ("fluid_ocp.problems.sweep", "run_task"),
         "check": ("fluid_ocp.problems.solve", "_full_check"),
         "plot": ("fluid_ocp.cli.plots", "plot_result")}

@@ -42,6 +42,7 @@ from fluid_ocp import ocp  # noqa: E402
 from fluid_ocp.problems.store import write_json_atomic  # noqa: E402
 from fluid_ocp.ocp.derivatives import codegen  # noqa: E402
 from fluid_ocp.ocp.guess import from_solution, linear_guess  # noqa: E402
+from fluid_ocp.ocp.solvers.ipopt import nlpsol  # noqa: E402
 from fluid_ocp.problems import load_problem  # noqa: E402
 from fluid_ocp.problems.build import build  # noqa: E402
 
@@ -91,9 +92,10 @@ def run_project(problem, guess, case, ipopt, engine, keep=False, nlp="ipopt") ->
     """One build + solve by the engine (``keep``: also return the Solution; `nlp`: the NLP
     solver, "ipopt" or "fatrop")."""
     start = time.perf_counter()
-    tr = ocp.make_transcription(problem, case["method"], case["intervals"], degree=case["degree"],
-                                scheme=case["scheme"], substeps=case["substeps"], **engine)
-    sol = tr.solve(guess, ipopt=ipopt, verify=False, nlp=nlp)
+    tr = ocp.make_transcription(problem, case["intervals"], ocp.Discretization(
+        method=case["method"], degree=case["degree"], scheme=case["scheme"], substeps=case["substeps"],
+        **engine))
+    sol = tr.solve(guess, solver=ocp.SolverOptions(ipopt=ipopt, verify=False, nlp=nlp))
     wall = time.perf_counter() - start
     solve = float(sol.stats["t_solve"])
     return {"objective": float(sol.objective), "iterations": int(sol.stats["iterations"]),
@@ -258,9 +260,10 @@ def build_scaling(intervals, repeats, engine, log, method="multiple-shooting") -
         times = []
         for _ in range(repeats):
             start = time.perf_counter()
-            tr = ocp.make_transcription(problem, method, n, substeps=case["substeps"], degree=case["degree"],
-                                        scheme=case["scheme"], **engine)
-            tr.solver({"print_level": 0, "sb": "yes", "max_iter": case["max_iter"]})
+            tr = ocp.make_transcription(problem, n, ocp.Discretization(
+                method=method, substeps=case["substeps"], degree=case["degree"], scheme=case["scheme"],
+                **engine))
+            nlpsol(tr, {"print_level": 0, "sb": "yes", "max_iter": case["max_iter"]})
             times.append(time.perf_counter() - start)
         seconds.append(statistics.median(times))
         log(f"  build {method} N={n}: {seconds[-1] * 1e3:.1f} ms")
@@ -413,8 +416,8 @@ def run(quick=False, out=None, repeats=None, rockit=True, compile=True, threads=
         c = resolve(case)
         start = time.perf_counter()
         b = build(load_problem(c["problem"]))
-        tr = ocp.make_transcription(b.problem, c["method"], 4, degree=c["degree"], scheme=c["scheme"],
-                                    substeps=c["substeps"], **engine)
+        tr = ocp.make_transcription(b.problem, 4, ocp.Discretization(
+            method=c["method"], degree=c["degree"], scheme=c["scheme"], substeps=c["substeps"], **engine))
         warm[f"{c['problem']} {c['method']}"] = {"seconds": time.perf_counter() - start,
                                                    "compiled": tr.compiled}
     result["project"]["one_time"] = {

@@ -5,35 +5,11 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from ..integrators import rk4_step
 from ..numeric import numeric
 from .base import Transcription
 
-__all__ = ["MultipleShooting", "rk4_step"]
-
-
-def rk4_step(problem) -> ca.Function:
-    """One classical RK4 step of the dynamics augmented with the Lagrange quadrature.
-
-    Returns
-    -------
-    casadi.Function
-        ``(x, u, p, dt) -> (x_next, q)`` where ``q`` approximates the integral
-        of the Lagrange integrand over the step.
-    """
-    nx, nu, n_p = problem.nx, problem.nu, problem.n_p
-    x, u, p, dt = ca.MX.sym("x", nx), ca.MX.sym("u", nu), ca.MX.sym("p", n_p), ca.MX.sym("dt")
-
-    def rhs(state):
-        return ca.vertcat(problem.dynamics(state[:nx], u, p), problem.lagrange(state[:nx], u, p))
-
-    y = ca.vertcat(x, 0)
-    k1 = rhs(y)
-    k2 = rhs(y + dt / 2 * k1)
-    k3 = rhs(y + dt / 2 * k2)
-    k4 = rhs(y + dt * k3)
-    y_next = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return ca.Function("rk4_step", [x, u, p, dt], [y_next[:nx], y_next[nx]],
-                       ["x", "u", "p", "dt"], ["x_next", "q"])
+__all__ = ["MultipleShooting"]
 
 
 class MultipleShooting(Transcription):
@@ -43,16 +19,12 @@ class MultipleShooting(Transcription):
     ----------
     problem : OCP
     mesh : Mesh or int
-    substeps : int
-        RK4 steps per interval (M >= 1).
-    check_points : int
-        Also enforce the path constraints at this many RK sub-step states inside each
-        interval, equally spaced: ``check_points + 1`` must divide `substeps` (default 0:
-        at the nodes only; ``substeps - 1``: at every sub-step).
-    expand : bool
-        See :class:`~ocp.transcriptions.base.Transcription`.
-    **engine
-        ``derivatives``, ``compile``, ``threads``: see :class:`~ocp.transcriptions.base.Transcription`.
+    discretization : Discretization
+        Its ``substeps`` (RK4 steps per interval, M >= 1) and ``check_points`` (also enforce
+        the path constraints at this many RK sub-step states inside each interval, equally
+        spaced: ``check_points + 1`` must divide ``substeps``; 0: at the nodes only;
+        ``substeps - 1``: at every sub-step), and the evaluation settings of
+        :class:`~ocp.transcriptions.base.Transcription`.
 
     Notes
     -----
@@ -67,16 +39,18 @@ class MultipleShooting(Transcription):
     option_names = ("substeps", "check_points")
     n_inner = 0
 
-    def __init__(self, problem, mesh, substeps: int = 1, check_points: int = 0,
-                 expand: bool = True, **engine):
-        if int(substeps) != substeps or substeps < 1:
-            raise ValueError(f"substeps must be a positive integer, got {substeps}")
-        if int(check_points) != check_points or check_points < 0 or substeps % (check_points + 1):
-            raise ValueError(f"check_points + 1 must divide substeps ({substeps}), got {check_points}")
-        self.substeps = int(substeps)
-        self.check_points = int(check_points)
+    @classmethod
+    def check(cls, discretization) -> None:
+        d = discretization
+        if d.substeps % (d.check_points + 1):
+            raise ValueError(f"Discretization.check_points + 1 must divide substeps ({d.substeps}) "
+                             f"for multiple shooting, got {d.check_points}")
+
+    def __init__(self, problem, mesh, discretization):
+        self.substeps = discretization.substeps
+        self.check_points = discretization.check_points
         self.step = rk4_step(problem)
-        super().__init__(problem, mesh, expand=expand, **engine)
+        super().__init__(problem, mesh, discretization)
 
     def interval_kernel(self) -> ca.Function:
         pr = self.problem

@@ -3,6 +3,8 @@
 [X, Y] = (dY/dz) X - (dX/dz) Y, by CasADi Jacobians. The paper's list (eq. full_vect):
 V3 = [V1, V2], V4 = [V1, V3], V5 = [V2, V3], V6 = [V1, V4]. ``brackets`` also offers the
 next level ([V2, V4], [V1, V5], [V2, V5], [V1, V6]) that the slider needs (docs/model-notes.md).
+[V2, V4] and [V1, V5] are one field: by the Jacobi identity
+[V1, [V2, V3]] = [V2, [V1, V3]] + [[V1, V2], V3] and the last term is [V3, V3] = 0.
 """
 from __future__ import annotations
 
@@ -85,13 +87,30 @@ def rank(vectors, rtol: float = 1e-9, zero: float = 1e-12) -> int:
     zero : float
         Vectors with norm <= ``zero`` times the largest norm are taken as zero.
     """
+    S = _normalized_singular_values(vectors, zero)
+    return int(np.sum(S > rtol * S[0])) if S.size else 0
+
+
+def independence(vectors, zero: float = 1e-12) -> float:
+    """Smallest over largest singular value of the vectors normalized as in :func:`rank`: 1 for
+    orthonormal directions, rounding level for dependent ones, and small for directions that
+    are independent only barely (the margin that :func:`rank`'s ``rtol`` is compared with).
+    With more vectors than dimensions, the ratio of the dimension-th singular value."""
+    S = _normalized_singular_values(vectors, zero)
+    if not S.size:
+        return 0.0
+    n = min(len(S), np.asarray(vectors[0]).size)
+    return float(S[n - 1] / S[0])
+
+
+def _normalized_singular_values(vectors, zero: float) -> np.ndarray:
+    """Singular values of the unit-length columns (those longer than ``zero`` times the longest)."""
     columns = [np.asarray(v, dtype=float).ravel() for v in vectors]
     norms = np.array([np.linalg.norm(v) for v in columns])
     if not norms.size or norms.max() == 0.0:
-        return 0
+        return np.zeros(0)
     columns = [v / n for v, n in zip(columns, norms) if n > zero * norms.max()]
-    S = np.linalg.svd(np.column_stack(columns), compute_uv=False)
-    return int(np.sum(S > rtol * S[0]))
+    return np.linalg.svd(np.column_stack(columns), compute_uv=False)
 
 
 def span_rank(model: ReducedModel, z, names=("V1", "V2", "V3", "V5"), p=None,

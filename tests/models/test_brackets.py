@@ -47,10 +47,11 @@ def test_reciprocating_turning_point_rank_is_independent_of_alpha(s, alpha):
 
 
 # which next-level bracket restores rank 4 at the turning point s = pi/2, by line direction:
-# [V2, V4] and [V1, V5] always; [V1, V6] only off the body axes (k1 k2 != 0)
-RESTORES = [((0.3, 0.1), "V24", 4), ((0.3, 0.1), "V15", 4), ((0.3, 0.1), "V16", 4),
-            ((0.3, 0.0), "V24", 4), ((0.3, 0.0), "V15", 4), ((0.3, 0.0), "V16", 3),
-            ((0.0, 0.3), "V24", 4), ((0.0, 0.3), "V15", 4), ((0.0, 0.3), "V16", 3)]
+# [V2, V4] (= [V1, V5], test_V24_and_V15_are_one_field) always; [V1, V6] only off the body axes
+# (k1 k2 != 0), and then only weakly (test_V16_restores_rank_4_only_weakly)
+RESTORES = [((0.3, 0.1), "V24", 4), ((0.3, 0.1), "V16", 4),
+            ((0.3, 0.0), "V24", 4), ((0.3, 0.0), "V16", 3),
+            ((0.0, 0.3), "V24", 4), ((0.0, 0.3), "V16", 3)]
 
 
 @pytest.mark.parametrize("k, extra, expected", RESTORES,
@@ -59,6 +60,30 @@ RESTORES = [((0.3, 0.1), "V24", 4), ((0.3, 0.1), "V15", 4), ((0.3, 0.1), "V16", 
 def test_bracket_restoring_rank_4_at_the_turning_point(k, extra, expected, alpha):
     model = ReducedModel(ellipse(), Reciprocating(*k))
     assert lie.span_rank(model, [0.2, -0.1, alpha, np.pi / 2], ("V1", "V2", "V4", extra)) == expected
+
+
+@pytest.mark.parametrize("k", [(0.3, 0.1), (0.2, 0.1), (0.3, 0.0)])
+@pytest.mark.parametrize("z", [[0.2, -0.1, 0.0, np.pi / 2], [0.1, 0.3, 1.0, 0.7]])
+def test_V24_and_V15_are_one_field(k, z):
+    """[V2, [V1, V3]] = [V1, [V2, V3]] by the Jacobi identity ([V3, V3] = 0), so "[V2, V4] or
+    [V1, V5]" offers no second alternative. Equal to rounding (1e-16 of the field here)."""
+    v = lie.evaluate(ReducedModel(ellipse(), Reciprocating(*k)), z)
+    assert np.linalg.norm(v["V24"]) > 1e-8
+    assert np.abs(v["V24"] - v["V15"]).max() <= 1e-12 * np.abs(v["V24"]).max()
+
+
+@pytest.mark.parametrize("params, ratio_V16, ratio_V24", [(fig3(), 1.512e-4, 0.2393), (ellipse(), 2.809e-5, 0.1481)],
+                         ids=["fig3", "ellipse"])
+@pytest.mark.parametrize("alpha", [0.0, 2.0])
+def test_V16_restores_rank_4_only_weakly(params, ratio_V16, ratio_V24, alpha):
+    """At the turning point s = pi/2 of the line k = (0.2, 0.1), {V1, V2, V4, [V1, V6]} has
+    rank 4 with a smallest-to-largest singular value (normalized fields) of 1.5e-4 on fig3's
+    body and 2.8e-5 on the ellipse, against 0.24 and 0.15 with [V2, V4] instead: independent,
+    but barely. The same for every alpha (the brackets of V1, V2 do not depend on it)."""
+    model = ReducedModel(params, Reciprocating(0.2, 0.1))
+    v = lie.evaluate(model, [0.2, -0.1, alpha, np.pi / 2])
+    assert lie.independence([v[n] for n in ("V1", "V2", "V4", "V16")]) == pytest.approx(ratio_V16, rel=1e-3)
+    assert lie.independence([v[n] for n in ("V1", "V2", "V4", "V24")]) == pytest.approx(ratio_V24, rel=1e-3)
 
 
 @pytest.mark.parametrize("scale", [1e-11, 1.0, 1e11])

@@ -14,6 +14,7 @@ from fluid_ocp.models import lie, rotor
 from fluid_ocp.models.curves import Fixed
 from fluid_ocp.models.parameters import fig3
 from fluid_ocp.models.reduced import ReducedModel
+from fluid_ocp.models.simulate import simulate_reduced
 
 PARAMS = {"fig3": fig3(), "negative-Gamma": fig3().replace(Gamma=-0.6),
           "negative-chi": fig3().replace(nu=-0.15, Gamma=1.5), "a1>a2": fig3().replace(lambda1=2.0),
@@ -162,11 +163,34 @@ def test_printed_rot_sing_misses_the_intersection():
         assert lie.rank(_fields(model, p, q, ALL)) == 3
 
 
-def test_at_Gamma_0_the_rotor_alone_spans_at_most_2_directions():
-    """The paper: for Gamma = 0 the rotor-only system is not controllable (Rashevskii-Chow)."""
+def test_at_Gamma_0_on_the_rest_level_set_the_rotor_alone_spans_one_direction():
+    """The paper: for Gamma = 0 the rotor-only system is not controllable. On the level set of a
+    body started at rest (p_x = p_y = K = 0 at Gamma = 0) the drift V0 vanishes, so do its
+    brackets, and the rotor field V1 alone is left: rank 1 (not merely below 3)."""
     model, p = _model(fig3().replace(Gamma=0.0))
+    assert p[:4] == [0.0, 0.0, 0.0, 0.0]                 # (p_x, p_y, K) = (-chi, -zeta, 0) at lambda = 0
     for q in _random_points(seed=3):
-        assert lie.rank(_fields(model, p, q, ALL)) < 3
+        V0, V1, V2, V3 = _fields(model, p, q, ALL)
+        assert np.abs(np.concatenate([V0, V2, V3])).max() == 0.0 and np.linalg.norm(V1) > 0.1
+        assert lie.rank([V0, V1, V2, V3]) == 1
+
+
+def test_at_Gamma_0_off_the_rest_level_set_the_rotor_brackets_have_rank_3_but_the_drift_leaves():
+    """On the level set (0.3, -0.1, 0.2) the same fields span R^3 at Gamma = 0: the rank
+    condition holds there. What fails is the drift's recurrence, which the Rashevskii-Chow
+    argument with drift needs: with the rotor still, the body carries its momentum away
+    (1.76 from the start at t = 20, 18.5 at t = 200) and never comes back (docs/model-notes.md)."""
+    model, _ = _model(fig3().replace(Gamma=0.0))
+    p = model.parameters(level_set=(0.3, -0.1, 0.2))
+    for q in _random_points(seed=3):
+        fields = _fields(model, p, q, ALL)
+        assert lie.rank(fields) == 3
+        assert lie.rank(fields[:2]) == 2                 # V0 no longer vanishes
+    t = np.linspace(0.0, 200.0, 201)
+    _, z = simulate_reduced(model, [0.0, 0.0, 0.0], t, lambda _t: [0.0], p=p)
+    distance = np.hypot(z[:, 0], z[:, 1])
+    assert distance[20] == pytest.approx(1.76, abs=0.01) and distance[-1] == pytest.approx(18.5, abs=0.1)
+    assert np.all(distance[40:] > distance[20])          # no return near the start
 
 
 def test_mass_off_centre_still_gives_rank_3_at_generic_points():

@@ -8,8 +8,8 @@ Run: python benchmarks/new_body.py [--warm transfer-circle]
    multiple shooting with the problem file's RK4 steps and the screen's one step);
 2. ``ocp solve PROBLEM`` with a body nobody has solved before, twice: the problem file with
    its parameters and shell replaced by an elliptic body of semi-axes ``--a``, ``--b``
-   (:func:`body`: the added masses of the ellipse, a neutrally buoyant shell, the internal mass
-   and the rotor of ``benchmarks/problems/``), on the problem's own curve.
+   (:func:`body`: the added masses of the ellipse, a shell of half the displaced fluid's mass,
+   the internal mass and the rotor of ``benchmarks/problems/``), on the problem's own curve.
 
 Each is the default ``ocp solve`` (the search, the plots) in a fresh process with
 ``$OCP_CACHE_DIR`` set to that folder. Printed per run: wall seconds, the build seconds of the

@@ -185,9 +185,12 @@ def ellipse(a: float = 1.0, b: float = 0.5, *, rho: float = 1.0, Gamma: float = 
     """A physical elliptic body of semi-axes a (along xi) and b, in a fluid of density rho.
 
     Added masses are the standard ones of an ellipse, lambda1 = pi rho b^2,
-    lambda2 = pi rho a^2, lambda6 = pi rho (a^2 - b^2)^2 / 8 (docs/model-notes.md). The body is a
-    neutrally buoyant ellipse shell of mass M = pi rho a b / 2 with a 10 % internal mass and a
-    rotor set off-centre along xi (so the body's own centre of mass moves the other way).
+    lambda2 = pi rho a^2, lambda6 = pi rho (a^2 - b^2)^2 / 8 (docs/model-notes.md). With
+    m_f = pi rho a b the mass of the fluid the ellipse displaces, the shell has M = m_f / 2, the
+    internal mass m = 0.1 m_f and the rotor m_r = 0.2 m_f, set off-centre along xi (so the
+    shell's own centre of mass moves the other way): the body weighs M + m + m_r = 0.8 m_f.
+    It is not neutrally buoyant, and need not be: the planar model has no gravity, so only
+    these masses (and the added masses) enter it.
     mu, nu are abstract asymmetry coefficients: an ellipse about its centre has mu = nu = 0,
     so the defaults stand for a slightly asymmetric profile.
     """

@@ -95,6 +95,16 @@ def test_ellipse_added_masses_are_the_standard_ones():
     assert p.xi_r != 0 and p.xi_b != 0   # off-centre rotor: the body frame is not at O_b
 
 
+@pytest.mark.parametrize("a, b, rho", [(1.0, 0.5, 1.0), (1.0, 0.25, 1.3)])
+def test_ellipse_body_weighs_0_8_of_the_fluid_it_displaces(a, b, rho):
+    """models.parameters.ellipse: shell, internal mass and rotor are 0.5, 0.1 and 0.2 of
+    rho pi a b, 0.8 in all (the docstring once called the body neutrally buoyant)."""
+    p = ellipse(a=a, b=b, rho=rho)
+    displaced = rho * math.pi * a * b
+    assert (p.M, p.m, p.m_r) == pytest.approx((0.5 * displaced, 0.1 * displaced, 0.2 * displaced), rel=1e-15)
+    assert p.M + p.m + p.m_r == pytest.approx(0.8 * displaced, rel=1e-15)
+
+
 def test_unknown_named_set_is_rejected():
     with pytest.raises(ParameterError, match=r"parameter set: unknown set 'fig4'"):
         named("fig4")

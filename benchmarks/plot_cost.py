@@ -8,7 +8,6 @@ matplotlib import cost (a fresh interpreter) and the drawing cost (after the imp
 from __future__ import annotations
 
 import argparse
-import shutil
 import statistics
 import subprocess
 import sys
@@ -26,17 +25,18 @@ def main() -> None:
              "print(time.process_time() - c)")
     imports = [float(subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
                                     check=True).stdout) for _ in range(3)]
-    from fluid_ocp.cli import plots
-    from fluid_ocp.cli.results import load_result
+    from fluid_ocp.cli import plots, style
+    from fluid_ocp.cli.results import load_result, read_csv
 
     solution, traj, ctrl = load_result(args.folder)
     cpu, wall = [], []
+    path = args.folder / "costates.csv"
+    costates = read_csv(path) if path.is_file() else None
     with tempfile.TemporaryDirectory() as tmp:
-        if (args.folder / "costates.csv").is_file():       # plot_result reads it beside its output
-            shutil.copy(args.folder / "costates.csv", tmp)
         for _ in range(args.runs):
             w, c = time.perf_counter(), time.process_time()
-            plots.plot_result(Path(tmp), solution, traj, ctrl)
+            for stem, fig in plots.result_figures(solution, traj, ctrl, costates).items():
+                style.save(fig, Path(tmp), stem)
             cpu.append(time.process_time() - c)
             wall.append(time.perf_counter() - w)
     print(f"import cli.plots (matplotlib): cpu {statistics.median(imports):.3f} s (median of 3)")

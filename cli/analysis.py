@@ -113,7 +113,7 @@ def write_comparison(out: Path, comparison, plot: bool = True) -> dict:
     """The compare folder: comparison.json, analytic*.csv, optimal_polar.csv, plots, optimal/."""
     from fluid_ocp.problems.compare import ANALYTIC_COLUMNS, OPTIMAL_POLAR_COLUMNS
 
-    from . import analysis_plots
+    from . import analysis_plots, style
     from .store import write_outcome
 
     record = {**comparison.record, "versions": versions()}
@@ -129,8 +129,9 @@ def write_comparison(out: Path, comparison, plot: bool = True) -> dict:
         if comparison.best_table is not None:
             write_text_atomic(tmp / "analytic_best.csv", csv_text(ANALYTIC_COLUMNS, comparison.best_table))
         if plot:
-            analysis_plots.plot_compare(tmp, record, comparison.analytic_table, comparison.optimal_polar,
-                                        comparison.matched_table, best=comparison.best_table)
+            style.save(analysis_plots.plot_compare(record, comparison.analytic_table, comparison.optimal_polar,
+                                                   comparison.matched_table, best=comparison.best_table),
+                       tmp, "compare")
     return record
 
 
@@ -167,7 +168,7 @@ def run_compare(args) -> int:
 def run_figures(args) -> int:
     from fluid_ocp.problems.figures import NAMES, figure
 
-    from . import analysis_plots
+    from . import analysis_plots, style
     from .main import InputError
 
     names = NAMES if not args.only else tuple(n.strip() for n in args.only.split(",") if n.strip())
@@ -182,7 +183,7 @@ def run_figures(args) -> int:
     with staged_folder(out, "figures") as tmp, Progress("figures", len(names), quiet=args.quiet, unit="fig") as bar:
         for k, name in enumerate(names):
             d = figure(name)
-            analysis_plots.plot_figure(tmp, name, d, formats)
+            style.save(analysis_plots.plot_figure(name, d), tmp, name, formats)
             summary[name] = {k: v for k, v in d.items() if isinstance(v, (int, float, str))}
             bar.write(f"{name}: {d['caption']}")
             bar(k + 1, len(names), note=name)
@@ -205,14 +206,14 @@ def holdmap_csv(rows) -> str:
 
 
 def write_holdmap(out: Path, hm, plot: bool = True):
-    from . import analysis_plots
+    from . import analysis_plots, style
 
     with staged_folder(out, "holdmap") as tmp:
         write_text_atomic(tmp / "holdmap.csv", holdmap_csv(hm.rows))
         write_json_atomic(tmp / "holdmap.json", {**hm.settings, "caption": analysis_plots.holdmap_caption(hm.settings),
                                                  "rows": hm.rows, "versions": versions()})
         if plot:
-            analysis_plots.plot_holdmap(tmp, hm.rows, hm.settings)
+            style.save(analysis_plots.plot_holdmap(hm.rows, hm.settings), tmp, "holdmap")
 
 
 def run_holdmap(args) -> int:

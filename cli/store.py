@@ -19,11 +19,21 @@ def write_outcome(folder: Path, outcome, plot: bool = True):
             if table is not None:
                 write_text_atomic(tmp / f"{name}.csv", csv_text(table.columns, table.rows))
         if plot:
-            from . import plots                 # matplotlib only when something is drawn
-
-            solution, traj, ctrl = load_result(tmp, finite=False)   # a failed solve may hold NaN
-            plots.plot_result(tmp, solution, traj, ctrl)
+            draw_result(tmp)
     return record
+
+
+def draw_result(folder: Path):
+    """Draw and save path.png/.pdf and time.png/.pdf of a result folder from its files
+    (costates.csv, when present, for the switching functions)."""
+    from . import plots, style              # matplotlib only when something is drawn
+    from .results import read_csv
+
+    solution, traj, ctrl = load_result(folder, finite=False)   # a failed solve may hold NaN
+    path = Path(folder) / "costates.csv"     # absent in folders written before it existed
+    costates = read_csv(path) if path.is_file() else None
+    for stem, fig in plots.result_figures(solution, traj, ctrl, costates).items():
+        style.save(fig, folder, stem)
 
 
 def verify_folder(folder: Path) -> dict:
@@ -65,16 +75,15 @@ def verdict(report: dict, tol: float) -> list[str]:
 
 def replot(folder: Path):
     """Redraw the plots of a result folder, or the plot of a sweep folder."""
-    from . import plots
-
     folder = Path(folder)
     if (folder / "sweep.csv").is_file() and not (folder / "solution.json").is_file():
+        from . import plots, style
         from .sweep import axis_columns, read_sweep
 
         rows = read_sweep(folder / "sweep.csv")
         keys = axis_columns(rows[0]) if rows else []
         if len(keys) == 1:
-            plots.plot_sweep(folder, rows, folder.name, keys[0],
-                             branches=[k for k in rows[0] if k.startswith("objective_")])
+            style.save(plots.plot_sweep(rows, keys[0], branches=[k for k in rows[0] if k.startswith("objective_")]),
+                       folder, "sweep")
         return
-    plots.plot_result(folder, *load_result(folder, finite=False))   # a failed solve may hold NaN
+    draw_result(folder)

@@ -3,9 +3,15 @@
 * Figures are built without pyplot (``matplotlib.figure.Figure`` on the Agg canvas): no global
   figure manager, nothing to close, and the import is lighter.
 * Sizes are journal column widths (:data:`SINGLE` 3.5 in, :data:`DOUBLE` 7.2 in); fonts 8-9 pt.
-* :func:`save` lays the figure out once, then writes PNG at :data:`DPI` (300) and PDF from the
-  same figure, each under a temporary name renamed into place. No ``bbox_inches="tight"``:
-  that draws every figure twice per file.
+* The plotting functions (``cli.plots``, ``cli.analysis_plots``) build and return a Figure and
+  write nothing; :func:`save` (called by the command line) lays the figure out once, unless it
+  carries its own layout engine, then writes PNG at :data:`DPI` (300) and PDF from the same
+  figure, each under a temporary name renamed into place. No ``bbox_inches="tight"``: that
+  draws every figure twice per file.
+* Colours are Okabe & Ito's (:data:`OKABE_ITO`), told apart under the common colour-vision
+  deficiencies, and never the only difference: each role of :data:`LINES` (the paper's member,
+  the optimizer, a bound, ...) also has its own line style, width or marker, so a figure
+  reads the same in greyscale.
 * Captions belong in ``figures.json`` and the README, never in titles; a panel title is at most
   its letter ("a)") and the values that tell the panels apart.
 * :func:`pi_axis` puts ticks at multiples of pi/2 (or pi/4) and labels them "π/2", "−π", ...;
@@ -26,8 +32,42 @@ from matplotlib.ticker import FuncFormatter, MultipleLocator
 DPI = 300
 FORMATS = ("png", "pdf")
 SINGLE, DOUBLE = 3.5, 7.2          # inches: one and two journal columns
-COLORS = {"analytic": "tab:blue", "matched": "tab:green", "best": "tab:purple", "optimal": "tab:red", "bound": "k",
-          "switching": "tab:gray", "rest": "tab:green", "path": "tab:blue", "mass": "tab:red"}
+#: Okabe & Ito, "Color Universal Design" (2008): eight colours that stay apart under
+#: deuteranopia, protanopia and tritanopia.
+OKABE_ITO = {"black": "#000000", "orange": "#E69F00", "sky blue": "#56B4E9", "bluish green": "#009E73",
+             "yellow": "#F0E442", "blue": "#0072B2", "vermillion": "#D55E00", "reddish purple": "#CC79A7"}
+GREY = "#808080"               # neutral: outlines, switching functions (not a data colour)
+_C = OKABE_ITO
+
+#: role -> the keywords of its line (``ax.plot(t, y, **style.line("optimal"))``): within one
+#: axes no two roles share a style, so none is told apart by hue alone.
+LINES = {
+    "analytic": dict(color=_C["blue"], ls="-", lw=1.6),                 # the paper's member
+    "matched": dict(color=_C["bluish green"], ls=":", lw=1.6),           # the member through the optimizer's start
+    "best": dict(color=_C["reddish purple"], ls="-.", lw=1.3),           # the best member of a scan
+    "optimal": dict(color=_C["vermillion"], ls="-", lw=0.9, marker="o", ms=2.5),
+    "difference": dict(color=_C["black"], ls="-", lw=0.9),
+    "bound": dict(color=_C["black"], ls="--", lw=0.8),
+    "switching": dict(color=GREY, ls=":", lw=0.9),
+    "path": dict(color=_C["blue"], ls="-", lw=1.5),
+    "outline": dict(color=GREY, ls="-", lw=0.6),
+    "mass": dict(color=_C["vermillion"], ls="-", lw=0.8, marker="o", ms=3),
+    "curve": dict(color=_C["blue"], ls="-", lw=0.9),                    # level sets of a phase portrait
+    "numerical": dict(color=_C["vermillion"], ls="none", marker="o", ms=3.2, mec="k", mew=0.3),
+    "solved": dict(color=_C["blue"], ls="-", lw=1.2, marker="o", ms=3),
+    "failed": dict(color=_C["vermillion"], ls="none", marker="x", ms=5, mew=1.2),
+}
+#: further series of one axes (the sweep's branches, the figures' panels a, b, ...), in order
+SERIES = (dict(color=_C["orange"], ls="--", marker="v", ms=3), dict(color=_C["sky blue"], ls=":", marker="^", ms=3),
+          dict(color=_C["reddish purple"], ls="-.", marker="s", ms=3), dict(color=_C["bluish green"], ls="--", marker="D", ms=3))
+#: fills and patches
+COLORS = {"rest": _C["bluish green"], "target": _C["black"], "start": _C["black"]}
+
+
+def line(role: str, **overrides) -> dict:
+    """The keywords of a role's line (:data:`LINES`), updated with ``overrides``."""
+    return {**LINES[role], **overrides}
+
 
 RC = {
     "font.size": 8, "axes.labelsize": 9, "axes.titlesize": 9, "legend.fontsize": 7,
@@ -35,17 +75,22 @@ RC = {
     "axes.grid": True, "grid.alpha": 0.3, "grid.linewidth": 0.5,
     "legend.frameon": False, "savefig.dpi": DPI,
     "axes.spines.top": False, "axes.spines.right": False,
+    "axes.prop_cycle": matplotlib.cycler(color=[_C[k] for k in (
+        "blue", "vermillion", "bluish green", "reddish purple", "orange", "sky blue", "black")]),
 }
 
 
-def figure(width: float = DOUBLE, height: float = 3.0, nrows: int = 1, ncols: int = 1, **kw):
+def figure(width: float = DOUBLE, height: float = 3.0, nrows: int = 1, ncols: int = 1,
+           layout: str | None = None, **kw):
     """A Figure on the Agg canvas and its axes (``subplots`` semantics, ``squeeze`` as given).
+
+    ``layout``: a layout engine the figure keeps ("constrained"); None: :func:`save` lays it out.
 
     Returns
     -------
     (Figure, Axes or ndarray of Axes)
     """
-    fig = Figure(figsize=(width, height))
+    fig = Figure(figsize=(width, height), layout=layout)
     FigureCanvasAgg(fig)
     return fig, fig.subplots(nrows, ncols, **kw)
 
@@ -59,13 +104,15 @@ def styled(draw):
     return wrapper
 
 
-def save(fig, folder: Path, stem: str, formats=FORMATS, layout: bool = True) -> None:
+def save(fig, folder: Path, stem: str, formats=FORMATS) -> None:
     """Write ``folder/stem.<fmt>`` for each format: one layout pass, PNG at 300 dpi, PDF.
 
-    Each file is written under a temporary name and renamed into place.
+    A figure with its own layout engine (e.g. ``layout="constrained"``, for a colour bar) keeps
+    it; any other is laid out once here. Each file is written under a temporary name and
+    renamed into place.
     """
     folder = Path(folder)
-    if layout:
+    if fig.get_layout_engine() is None:
         fig.tight_layout(pad=0.4)
     for ext in formats:
         tmp = folder / f".{stem}.tmp.{ext}"

@@ -216,7 +216,7 @@ def run_sweep(spec, axes, out: Path, jobs: int = 1, chains: int = 1, resume: boo
     longer changes anything: the table is the same for any ``chains``, ``jobs`` or scheduler.
     Writes sweep.csv (rows in grid order) and the sweep plot into ``out``; returns the rows.
     """
-    from . import plots
+    from . import plots, style
 
     if axes and not isinstance(axes[0], tuple):
         axes = [("parameters.Gamma", list(axes))]
@@ -250,8 +250,8 @@ def run_sweep(spec, axes, out: Path, jobs: int = 1, chains: int = 1, resume: boo
         state = track_branches(range(len(points)), neighbours(axes), run, on_round=save)
     rows = save(None, state)
     if len(axes) == 1:
-        plots.plot_sweep(out, rows, spec.name, column(axes[0][0]),
-                         branches=[f"objective_{label}" for label in labels])
+        style.save(plots.plot_sweep(rows, column(axes[0][0]), branches=[f"objective_{label}" for label in labels]),
+                   out, "sweep")
     bar.done()
     return rows
 

@@ -149,12 +149,12 @@ def _portrait(r: float, sigma: float, phi0: float, rho_refs, psi_ref=None, n: in
 
 def fig7() -> dict:
     p = _portrait(1.0, 1.0, math.pi, [0.1, 0.2, 0.4, 0.8, 1.6], psi_ref=math.pi)
-    return {"panels": [p], "caption": "Fig. 7: phase trajectories, φ₀ = π, r/σ = 1 (case B.1.2); curves: level sets of G (eq. rho_psi_int), red dots: eq. phi_eq1 integrated"}
+    return {"panels": [p], "caption": "Fig. 7: phase trajectories, φ₀ = π, r/σ = 1 (case B.1.2); curves: level sets of G (eq. rho_psi_int), dots: eq. phi_eq1 integrated"}
 
 
 def fig8() -> dict:
     p = _portrait(1.0, 0.5, 0.0, [0.1, 0.2, 0.4, 0.8, 1.6], psi_ref=0.0)
-    return {"panels": [p], "caption": "Fig. 8: phase trajectories, φ₀ = 0, r = 1, σ = 0.5 (case B.1.3); curves: level sets of G (eq. rho_psi_int), red dots: eq. phi_eq1 integrated"}
+    return {"panels": [p], "caption": "Fig. 8: phase trajectories, φ₀ = 0, r = 1, σ = 0.5 (case B.1.3); curves: level sets of G (eq. rho_psi_int), dots: eq. phi_eq1 integrated"}
 
 
 def fig9() -> dict:
@@ -165,7 +165,7 @@ def fig9() -> dict:
         refs = [0.1 * q ** (k / 3.0) for k in range(n)]
         panels.append(_portrait(r, 1.5, 0.1, refs, psi_ref=0.0))
     return {"panels": panels, "titles": ["a) r = 0.1", "b) r = 1"],
-            "caption": "Fig. 9: phase portraits, σ = 1.5, φ₀ = 0.1 (case B.2.1): a) r = 0.1, b) r = 1; curves: level sets of G (eq. rho_psi_int), red dots: eq. phi_eq1 integrated"}
+            "caption": "Fig. 9: phase portraits, σ = 1.5, φ₀ = 0.1 (case B.2.1): a) r = 0.1, b) r = 1; curves: level sets of G (eq. rho_psi_int), dots: eq. phi_eq1 integrated"}
 
 
 def fig10() -> dict:
@@ -178,7 +178,7 @@ def fig10() -> dict:
         panels.append(_portrait(r, sigma, phi0, [0.1, 0.2, 0.4, 0.8, 1.6]))
         titles.append(f"δ = {delta:g} (r = {r:.4g})".replace("-", "−"))
     return {"panels": panels, "titles": titles,
-            "caption": "Fig. 10: phase portraits, σ = 1, φ₀ = −π/4: a) δ = −0.5, b) δ = −1, c) δ = −1.1; curves: level sets of G (eq. rho_psi_int), red dots: eq. phi_eq1 integrated"}
+            "caption": "Fig. 10: phase portraits, σ = 1, φ₀ = −π/4: a) δ = −0.5, b) δ = −1, c) δ = −1.1; curves: level sets of G (eq. rho_psi_int), dots: eq. phi_eq1 integrated"}
 
 
 def figure(name: str) -> dict:

@@ -31,21 +31,15 @@ def png_dpi(path) -> tuple[float, float]:
 
 @pytest.fixture(scope="module")
 def drawn(tmp_path_factory):
-    """name -> (figure data, the Figure as saved, folder) for the cheap figures."""
+    """name -> (figure data, the Figure, folder it was saved to) for the cheap figures."""
     folder = tmp_path_factory.mktemp("figs")
-    out, save = {}, style.save
-
-    def keep(fig, where, stem, formats=style.FORMATS, layout=True):
-        out[stem] = fig
-        save(fig, where, stem, formats, layout)
-    style.save = keep
-    try:
-        data = {name: figure(name) for name in CHEAP}
-        for name, d in data.items():
-            analysis_plots.plot_figure(folder, name, d)
-    finally:
-        style.save = save
-    return {name: (data[name], out[name], folder) for name in CHEAP}
+    out = {}
+    for name in CHEAP:
+        d = figure(name)
+        fig = analysis_plots.plot_figure(name, d)
+        style.save(fig, folder, name)
+        out[name] = (d, fig, folder)
+    return out
 
 
 @pytest.mark.parametrize("name", CHEAP)

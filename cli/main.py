@@ -153,9 +153,11 @@ def load_spec(args):
         if not sep or not key:
             raise ProblemError("--set", item, "expected KEY=VALUE, e.g. bounds.sdot_max=2")
         overrides[key.strip()] = parse_value(value.strip())
+    if overrides:                 # an error about these keys is --set's, not the problem file's
+        spec = spec.with_overrides(overrides, source="--set")
     if getattr(args, "gamma", None) is not None and not isinstance(args.gamma, str):
-        overrides["parameters.Gamma"] = args.gamma
-    return spec.with_overrides(overrides) if overrides else spec
+        spec = spec.with_overrides({"parameters.Gamma": args.gamma}, source="--gamma")
+    return spec
 
 
 #: Solver flags and the problem-file keys whose schema (problems/spec.py) validates them.
@@ -265,7 +267,7 @@ def cmd_sweep(args) -> int:
     check_flags(spec, args)
     for key, values in axes:      # every point is validated before anything is solved
         for value in values:
-            spec.with_overrides({key: value})
+            spec.with_overrides({key: value}, source="--gamma" if args.gamma and key == "parameters.Gamma" else "--grid")
     if args.scheduler:
         try:
             import distributed  # noqa: F401

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from .suggest import did_you_mean
+
 
 class CurveError(ValueError):
     """An invalid mass curve; the message names the offending field."""
@@ -242,12 +244,13 @@ def from_dict(spec: dict, shell: Shell | None = None) -> Curve:
     spec = dict(spec)
     kind = spec.pop("type", None)
     if not isinstance(kind, str) or kind not in CURVES:
-        raise CurveError(f"curve type: expected one of {', '.join(CURVES)}, got {kind!r}")
+        raise CurveError(f"curve type: expected one of {', '.join(CURVES)}, got {kind!r}{did_you_mean(kind, CURVES)}")
     cls = CURVES[kind]
     allowed = {f for f in cls.__dataclass_fields__ if f != "shell"}
     unknown = sorted(set(spec) - allowed)
     if unknown:
-        raise CurveError(f"curve {kind} {unknown[0]}: unknown key (allowed: {', '.join(sorted(allowed))})")
+        raise CurveError(f"curve {kind} {unknown[0]}: unknown key{did_you_mean(unknown[0], sorted(allowed))} "
+                         f"(allowed: {', '.join(sorted(allowed))})")
     if "offset" in spec:
         spec["offset"] = tuple(spec["offset"])
     try:

@@ -5,6 +5,8 @@ from pathlib import Path
 
 import copy
 
+from fluid_ocp.models.suggest import did_you_mean
+
 from .spec import ProblemError, ProblemSpec, load, parse_value, validate
 
 FOLDER = Path(__file__).parent
@@ -22,7 +24,8 @@ def load_problem(name_or_path: str) -> ProblemSpec:
         return load(path)
     if (FOLDER / f"{name_or_path}.toml").exists():
         return load(FOLDER / f"{name_or_path}.toml")
-    raise ProblemError(str(name_or_path), "name", f"no such problem (known: {', '.join(names())}) and no such file")
+    raise ProblemError(str(name_or_path), "name", f"no such problem and no such file"
+                       f"{did_you_mean(name_or_path, names())} (known: {', '.join(names())})")
 
 
 def from_dict(data: dict, source: str = "<dict>") -> ProblemSpec:

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from fluid_ocp.models.curves import CurveError, Shell, from_dict as curve_from_dict
-from fluid_ocp.models.parameters import NAMES, ParameterError, Parameters, named
+from fluid_ocp.models.parameters import NAMED, NAMES, ParameterError, Parameters, named
+from fluid_ocp.models.suggest import closest, did_you_mean
 
 KINDS = ("transfer", "hold", "hold-longest")
 METHODS = ("multiple-shooting", "collocation")
@@ -98,7 +99,7 @@ def integer(lo, hi):
 def choice(options):
     def check(v):
         if v not in options:
-            return f"expected one of {', '.join(options)}, got {short(v)}"
+            return f"expected one of {', '.join(options)}, got {short(v)}{did_you_mean(v, options)}"
         return None
     return check
 
@@ -161,6 +162,13 @@ SCHEMA = {
                "jobs": (integer(1, 256), False), "budget": (positive, False)},
 }
 TABLES = ("parameters", "shell", "curve", "bounds", "start", "target", "hold", "solver")
+# key -> "table.key" for the keys of exactly one table: a key given at the top level (Gamma =
+# 0.5, or --set Gamma=0.5) is pointed to its table
+_PLACES = {}
+for _table in (t for t in TABLES if t in SCHEMA):
+    for _key in SCHEMA[_table]:
+        _PLACES[_key] = None if _key in _PLACES else f"{_table}.{_key}"
+_PLACES = {k: v for k, v in _PLACES.items() if v}
 REQUIRED_TABLES = {"transfer": ("parameters", "curve", "bounds", "target"),
                    "hold": ("parameters", "curve", "bounds", "hold"),
                    "hold-longest": ("parameters", "curve", "bounds", "hold")}
@@ -229,16 +237,28 @@ class ProblemSpec:
         ls = self.start.get("level_set", "rest")
         return params.rest_level_set if ls == "rest" else tuple(map(float, ls))
 
-    def with_overrides(self, overrides: dict) -> "ProblemSpec":
-        """A new validated spec with dotted keys replaced, e.g. {"parameters.Gamma": 0.5}."""
+    def with_overrides(self, overrides: dict, source: str | None = None) -> "ProblemSpec":
+        """A new validated spec with dotted keys replaced, e.g. {"parameters.Gamma": 0.5}.
+
+        ``source``: where the overrides come from (``"--set"``). The spec itself is valid, so
+        any error is the overrides' and is then reported under ``source``, not the problem
+        file (the key in the message says which key broke, e.g. hold.point after a parameter).
+        """
+        blame = self.source if source is None else source
         data = copy.deepcopy(self.data)
         for dotted, value in overrides.items():
             table, _, key = dotted.rpartition(".")
             if table and table not in TABLES:
-                raise ProblemError(self.source, dotted, f"unknown table {table!r} (tables: {', '.join(TABLES)})")
+                raise ProblemError(blame, dotted, f"unknown table {table!r}{did_you_mean(table, TABLES)} "
+                                   f"(tables: {', '.join(TABLES)})")
             target = data.setdefault(table, {}) if table else data
             target[key] = value
-        return validate(data, self.source)
+        try:
+            return validate(data, self.source)
+        except ProblemError as exc:
+            if source is None:
+                raise
+            raise ProblemError(source, exc.key, exc.reason) from None
 
 
 def parse_value(text_value: str):
@@ -283,7 +303,10 @@ def validate(data: dict, source: str) -> ProblemSpec:
             if not isinstance(data[key], dict):
                 raise ProblemError(source, key, f"expected a table [{key}], got {type(data[key]).__name__}")
         elif key not in SCHEMA[""]:
-            raise ProblemError(source, key, f"unknown key (allowed: {', '.join([*SCHEMA[''], *TABLES])})")
+            allowed = [*SCHEMA[""], *TABLES]
+            place = _PLACES.get(closest(key, _PLACES) or "")
+            hint = did_you_mean(key, allowed) or (f"; did you mean {place!r}?" if place else "")
+            raise ProblemError(source, key, f"unknown key{hint} (allowed: {', '.join(allowed)})")
     _check_table(data, "", source)
     kind = data["kind"]
     for table in REQUIRED_TABLES[kind]:
@@ -380,7 +403,8 @@ def _check_table(table: dict, name: str, source: str):
         if name == "" and key in TABLES:
             continue
         if key not in schema:
-            raise ProblemError(source, f"{prefix}{key}", f"unknown key (allowed: {', '.join(schema)})")
+            raise ProblemError(source, f"{prefix}{key}",
+                               f"unknown key{did_you_mean(key, schema)} (allowed: {', '.join(schema)})")
         error = schema[key][0](value)
         if error:
             raise ProblemError(source, f"{prefix}{key}", error)
@@ -391,6 +415,9 @@ def _check_table(table: dict, name: str, source: str):
 
 def _parameters(table: dict, source: str) -> Parameters:
     values = {k: v for k, v in table.items() if k != "set"}
+    if "set" in table and table["set"] not in NAMED:
+        raise ProblemError(source, "parameters.set", f"unknown set {short(table['set'])}"
+                           f"{did_you_mean(table['set'], NAMED)} (known: {', '.join(NAMED)})")
     try:
         if "set" in table:
             return named(table["set"]).replace(**values, name=table["set"])

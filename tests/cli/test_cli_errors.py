@@ -62,6 +62,22 @@ def test_bad_overrides_exit_2(tmp_path, args, expected):
     assert not out.exists()
 
 
+@pytest.mark.parametrize("args, line", [
+    (["transfer-circle", "--set", "bounds.Omega_mx=1"],
+     "ocp solve: error: --set: bounds.Omega_mx: unknown key; did you mean 'Omega_max'? (allowed: sdot_max, Omega_max)"),
+    (["transfer-circle", "--set", "Gama=1"], "ocp solve: error: --set: Gama: unknown key; did you mean 'parameters.Gamma'?"),
+    (["transfer-circel"], "ocp solve: error: transfer-circel: name: no such problem and no such file; "
+                          "did you mean 'transfer-circle'?"),
+], ids=["set-key", "set-top-level-key", "problem-name"])
+def test_misspelt_input_is_one_line_with_a_did_you_mean_blamed_on_its_source(tmp_path, args, line):
+    """A bad --set key is --set's fault, not the shipped problems/transfer-circle.toml's."""
+    out = tmp_path / "out"
+    run = ocp("solve", *args, "--out", out)
+    lines = run.stderr.strip().splitlines()
+    assert run.returncode == 2 and len(lines) == 1 and lines[0].startswith(line), run.stderr
+    assert ".toml" not in lines[0] and not out.exists()
+
+
 def test_bad_sweep_grid_exits_2(tmp_path):
     run = ocp("sweep", "transfer-circle", "--gamma", "0:1", "--out", tmp_path / "s")
     assert run.returncode == 2 and "expected START:STOP:COUNT" in run.stderr

@@ -139,3 +139,16 @@ def test_reported_start_angles_are_wrapped(solved):
     assert rec["start"]["s0"] == pytest.approx(wrap_angle(z0[3]))
     assert rec["start"]["alpha0"] == pytest.approx(wrap_angle(z0[2]))
     assert -math.pi < rec["start"]["s0"] <= math.pi
+
+
+@pytest.mark.parametrize("entry, text", [
+    ({"full_model_box_deviation": [1.0005208804163279e-4, 1.0006251994714219e-4], "full_model_drift": 1.41e-4},
+     "per-axis deviation 1.0006e-04 against the tolerance 1e-04 (+1 % allowed)"),
+    ({"full_model_drift": 5.92e-12}, "distance from the point 5.92e-12"),
+], ids=["optimal", "analytic"])
+def test_compare_reports_the_per_axis_deviation_against_the_tolerance(entry, text):
+    """`ocp compare fig3` printed "optimal drift 1.41e-04", the Euclidean distance, which reads as
+    a breach of the 1e-4 box; the box is per axis, and there the optimizer is at 1.0006e-4."""
+    from fluid_ocp.cli.analysis import deviation_text
+
+    assert deviation_text(entry, 1e-4) == text

@@ -78,8 +78,65 @@ def test_missing_file_is_reported(tmp_path):
 
 
 def test_unknown_problem_name_lists_the_known_ones():
-    with pytest.raises(ProblemError, match=r"no-such-problem: name: no such problem \(known: fig3"):
+    with pytest.raises(ProblemError, match=r"no-such-problem: name: no such problem and no such file \(known: fig3"):
         load_problem("no-such-problem")
+
+
+def test_misspelt_problem_name_gets_a_did_you_mean():
+    with pytest.raises(ProblemError, match=r"transfer-circel: name: no such problem and no such file; "
+                                           r"did you mean 'transfer-circle'\? \(known: "):
+        load_problem("transfer-circel")
+
+
+@pytest.mark.parametrize("edit, key, hint", [
+    (lambda t: t.replace("set = \"fig3\"", "set = \"fig3\"\nGama = 0.5"), "parameters.Gama", "Gamma"),
+    (lambda t: t.replace("set = \"fig3\"", "set = \"fig3\"\ngamma = 0.5"), "parameters.gamma", "Gamma"),
+    (lambda t: t.replace("Omega_max = 3.0", "Omega_mx = 3.0"), "bounds.Omega_mx", "Omega_max"),
+    (lambda t: t.replace("kind = \"transfer\"", "kind = \"transfer\"\nGamma = 0.5"), "Gamma", "parameters.Gamma"),
+    (lambda t: t.replace("kind = \"transfer\"", "kind = \"transfr\""), "kind", "transfer"),
+    (lambda t: t.replace("set = \"fig3\"", "set = \"fig33\""), "parameters.set", "fig3"),
+    (lambda t: t.replace("radius = 0.3", "radus = 0.3"), "curve", "radius"),
+    (lambda t: t.replace("type = \"circle\"", "type = \"circel\""), "curve", "circle"),
+    (lambda t: t + "[solvr]\nintervals = 10\n", "solvr", "solver"),
+], ids=["key", "key-case", "bounds-key", "top-level-key", "choice", "set", "curve-key", "curve-type", "table"])
+def test_misspelt_key_or_value_gets_a_did_you_mean(tmp_path, edit, key, hint):
+    path = _write(tmp_path, edit(GOOD))
+    with pytest.raises(ProblemError) as err:
+        load(path)
+    message = str(err.value)
+    assert message.startswith(f"{path}: {key}: ") and f"did you mean {hint!r}?" in message, message
+    assert "\n" not in message
+
+
+def test_a_word_like_no_key_gets_no_suggestion(tmp_path):
+    with pytest.raises(ProblemError) as err:
+        load(_write(tmp_path, GOOD.replace("[target]", "[target]\nzzz = 1.0")))
+    assert "did you mean" not in str(err.value) and "target.zzz: unknown key (allowed: x, y, tolerance)" in str(err.value)
+
+
+@pytest.mark.parametrize("overrides, key", [({"bounds.Omega_mx": 1.0}, "bounds.Omega_mx"),
+                                            ({"bounds.sdot_max": -1.0}, "bounds.sdot_max"),
+                                            ({"curve.radius": 5.0}, "curve"),
+                                            ({"solver.tf_min": 200.0}, "solver.tf_min"),
+                                            ({"bogus.x": 1}, "bogus.x")])
+def test_an_override_error_is_blamed_on_its_source_not_on_the_file(overrides, key):
+    spec = load_problem("transfer-circle")
+    with pytest.raises(ProblemError) as err:
+        spec.with_overrides(overrides, source="--set")
+    assert str(err.value).startswith(f"--set: {key}: ") and "transfer-circle.toml" not in str(err.value)
+
+
+def test_an_error_an_override_causes_elsewhere_is_blamed_on_the_override():
+    """nu = 1 moves and widens the rest circle over hold-outside's point (r = 0.933 <= sigma =
+    1.02): the file was valid, so the error on hold.point is --set's."""
+    with pytest.raises(ProblemError, match=r"^--set: hold.point: r = 0.933 <= sigma = 1.02"):
+        load_problem("hold-outside").with_overrides({"parameters.nu": 1.0}, source="--set")
+
+
+def test_without_a_source_override_errors_keep_the_files_name():
+    spec = load_problem("transfer-circle")
+    with pytest.raises(ProblemError, match=r"transfer-circle.toml: bounds.Omega_mx: unknown key"):
+        spec.with_overrides({"bounds.Omega_mx": 1.0})
 
 
 def test_hold_longest_inside_the_disc_is_rejected():

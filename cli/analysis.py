@@ -117,8 +117,9 @@ def write_comparison(out: Path, comparison, plot: bool = True) -> dict:
     from .store import write_outcome
 
     record = {**comparison.record, "versions": versions()}
-    record["caption"] = analysis_plots.compare_caption(record, analysis_plots.constant_panels(
-        comparison.analytic_table, comparison.optimal_polar, comparison.matched_table, comparison.best_table))
+    tables = (comparison.analytic_table, comparison.optimal_polar, comparison.matched_table, comparison.best_table)
+    record["caption"] = analysis_plots.compare_caption(record, analysis_plots.constant_panels(*tables),
+                                                       analysis_plots.difference_shown(*tables[:2], best=tables[3]))
     with staged_folder(out, "compare") as tmp:
         write_outcome(tmp / "optimal", comparison.optimal, plot=plot)
         write_json_atomic(tmp / "comparison.json", record)
@@ -137,6 +138,8 @@ def write_comparison(out: Path, comparison, plot: bool = True) -> dict:
 
 def run_compare(args) -> int:
     from fluid_ocp.problems.compare import compare
+
+    from . import analysis_plots
 
     _check(args)
     spec = _spec(args)
@@ -158,23 +161,10 @@ def run_compare(args) -> int:
         if key in m:
             e = m[key]
             T = "indefinite" if e["indefinite"] else f"{e['holding_time']:.6g}"
-            print(f"  {key:<16} {deviation_text(e, record['tolerance'])}  max|Omega| {e['peak_abs_Omega']:.5g}  "
+            print(f"  {key:<16} {analysis_plots.deviation_text(e, record['tolerance'])}  max|Omega| {e['peak_abs_Omega']:.5g}  "
                   f"max|sdot| {e['peak_abs_sdot']:.5g}  effort {e['effort']:.6g}  holding {T}")
     print(f"  wrote {out}/")
     return EXIT_OK if m["optimal"]["success"] else EXIT_FAILED
-
-
-def deviation_text(entry: dict, tolerance: float) -> str:
-    """How far the full model leaves the point, as the hold is judged: the optimizer's largest
-    per-axis deviation (its box is |x - x*|, |y - y*| <= tolerance) against the tolerance and the
-    slack problems.holdbox allows; an analytic member (held exactly, no box) by its distance."""
-    from fluid_ocp.problems.holdbox import BOX_SLACK
-
-    box = entry.get("full_model_box_deviation")
-    if box:
-        return (f"per-axis deviation {max(box):.4e} against the tolerance {tolerance:.0e} "
-                f"(+{100 * BOX_SLACK:g} % allowed)")
-    return f"distance from the point {entry['full_model_drift']:.2e}"
 
 
 # -- figures -------------------------------------------------------------------------------

@@ -41,25 +41,64 @@ def constant_panels(analytic, optimal, matched=None, best=None) -> dict:
     return out
 
 
-def compare_caption(record: dict, constant: dict | None = None) -> str:
-    """The caption of compare.png (written to comparison.json; the figure has no title)."""
+#: the optimizer's curve lies on its reference when the two stay within this fraction of the
+#: panel's height (the span of every curve drawn in it) of each other
+OVERLAP = 0.1
+
+
+def difference_shown(analytic, optimal, best=None) -> bool:
+    """Whether compare.png gets its column of optimal − reference (the best member, else the
+    paper's): when in every panel the optimizer's curve lies on its reference, within
+    :data:`OVERLAP` of the height the paper's member, the best member and the optimizer span
+    there, so that the plot alone cannot tell them apart."""
+    analytic, optimal, _, best = _named(analytic, optimal, None, best)
+    reference = best if best is not None else analytic
+    constant = constant_panels(analytic, optimal, None, best)
+    for label, k in POLAR:
+        if label in constant:
+            continue
+        d = _difference(optimal["t"], optimal[k], reference["t"], reference[k], angle=label in ("ψ", "φ"))
+        values = np.concatenate([np.asarray(c[k], float) for c in (analytic, optimal, best) if c is not None])
+        height = float(np.ptp(values[np.isfinite(values)]))
+        if not (np.isfinite(d).any() and np.nanmax(np.abs(d)) <= OVERLAP * height):
+            return False
+    return True
+
+
+def compare_caption(record: dict, constant: dict | None = None, difference: bool = False) -> str:
+    """The caption of compare.png (written to comparison.json; the figure has no title);
+    ``difference``: the figure has the column of :func:`difference_shown`."""
     m, g = record["methods"], record["geometry"]
     shown = ", ".join(label for label, _ in POLAR if label not in (constant or {}))
     text = (f"{record['name']}: {shown} of the paper's analytic member "
             f"({m['analytic']['member']}; solid), "
             + ("of the analytic member through the optimizer's start (dotted), " if "analytic_matched" in m else "")
             + (f"of the best analytic member ({m['analytic_best']['member']}; dash-dot), " if "analytic_best" in m else "")
-            + f"and of the optimizer (thin, dots), r/σ = {g['r_over_sigma']:.3g} ({g['region']}); right: "
-            f"optimal − {_reference_name(m)}; effort analytic "
+            + f"and of the optimizer (thin, dots), r/σ = {g['r_over_sigma']:.3g} ({g['region']})"
+            + (f"; right: optimal − {_reference_name(m)}" if difference else "") + "; effort analytic "
             f"{m['analytic']['effort']:.4g}"
             + (f", best member {m['analytic_best']['effort']:.4g}" if "analytic_best" in m else "")
-            + f", optimal {m['optimal']['effort']:.4g}; full-model drift "
-            f"{m['analytic']['full_model_drift']:.1e} / {m['optimal']['full_model_drift']:.1e}")
+            + f", optimal {m['optimal']['effort']:.4g}; full model: the paper's member "
+            f"{deviation_text(m['analytic'], record['tolerance'])}, the optimizer "
+            f"{deviation_text(m['optimal'], record['tolerance'])}")
     for label, value in (constant or {}).items():
         text += f"; {label} = {pi_text(value) if label != 'ρ' else f'{value:.4g}'} on every curve (no panel)"
     if m.get("analytic_matched", {}).get("holding_time") == 0:
         text += "; the analytic member through the optimizer's start is out of the bounds at t = 0"
     return text
+
+
+def deviation_text(entry: dict, tolerance: float) -> str:
+    """How far the full model leaves the point, as the hold is judged: the optimizer's largest
+    per-axis deviation (its box is |x - x*|, |y - y*| <= tolerance) against the tolerance and the
+    slack problems.holdbox allows; an analytic member (held exactly, no box) by its distance."""
+    from fluid_ocp.problems.holdbox import BOX_SLACK
+
+    box = entry.get("full_model_box_deviation")
+    if box:
+        return (f"per-axis deviation {max(box):.4e} against the tolerance {tolerance:.0e} "
+                f"(+{100 * BOX_SLACK:g} % allowed)")
+    return f"distance from the point {entry['full_model_drift']:.2e}"
 
 
 def _reference_name(methods: dict) -> str:
@@ -79,7 +118,7 @@ def plot_compare(record: dict, analytic: np.ndarray, optimal: np.ndarray,
     """psi, phi, rho, Omega against t: analytic (paper's member), analytic through the
     optimizer's start, the best analytic member, and the optimizer's solution mapped to the
     same polar variables; beside each panel, optimal minus the best member (the paper's member
-    when there is no best), where the curves lie on top of each other.
+    when there is no best) when the two lie on top of each other (:func:`difference_shown`).
     A variable constant on every curve (:func:`constant_panels`) gets no panel.
 
     Returns
@@ -93,10 +132,12 @@ def plot_compare(record: dict, analytic: np.ndarray, optimal: np.ndarray,
     constant = constant_panels(analytic, optimal, matched, best)
     panels = [(label, k) for label, k in POLAR if label not in constant]
     reference = best if best is not None else analytic
-    fig, axes = style.figure(style.DOUBLE, 1.5 * len(panels) + 0.6, len(panels), 2, sharex=True, squeeze=False,
-                             gridspec_kw={"width_ratios": (2.3, 1.0)})
+    difference = difference_shown(analytic, optimal, best)
+    fig, axes = style.figure(style.DOUBLE, 1.5 * len(panels) + 0.6, len(panels), 2 if difference else 1,
+                             sharex=True, squeeze=False, gridspec_kw={"width_ratios": (2.3, 1.0) if difference else (1,)})
     marks = max(1, len(optimal["t"]) // 24)                 # about 24 markers along the optimizer's curve
-    for (ax, dax), (label, k) in zip(axes, panels):
+    for row, (label, k) in zip(axes, panels):
+        ax = row[0]
         ax.plot(analytic["t"], analytic[k], **style.line("analytic"),
                 label="analytic: the paper's member")      # the members are named in the caption
         if matched is not None:
@@ -118,12 +159,15 @@ def plot_compare(record: dict, analytic: np.ndarray, optimal: np.ndarray,
 
             angle_axis(ax, np.concatenate(cols))
         ax.set_ylabel(label)
-        dax.plot(optimal["t"], _difference(optimal["t"], optimal[k], reference["t"], reference[k],
-                                           angle=label in ("ψ", "φ")), **style.line("difference"))
-        dax.axhline(0.0, color=style.GREY, lw=0.5)
-        dax.set_ylabel(f"Δ{label}")
-        dax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))
-    axes[0, 1].set_title(f"optimal − {_reference_name(m).removeprefix('the ')}", loc="left")
+        if difference:
+            dax = row[1]
+            dax.plot(optimal["t"], _difference(optimal["t"], optimal[k], reference["t"], reference[k],
+                                               angle=label in ("ψ", "φ")), **style.line("difference"))
+            dax.axhline(0.0, color=style.GREY, lw=0.5)
+            dax.set_ylabel(f"Δ{label}")
+            dax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))
+    if difference:
+        axes[0, 1].set_title(f"optimal − {_reference_name(m).removeprefix('the ')}", loc="left")
     for ax in axes[-1]:
         ax.set_xlabel("t")
     style.legend_above(axes[0, 0], ncol=2)

@@ -168,6 +168,20 @@ def test_compare_plot_has_a_difference_column_of_optimal_minus_best(figs):
         assert np.asarray(ax.lines[0].get_ydata()) == pytest.approx(OFFSET, abs=1e-12)
 
 
+def test_no_difference_column_where_the_optimizer_does_not_lie_on_its_reference():
+    """hold-outside: the optimizer's psi is pi away from the best member's (no overlap to
+    resolve), so the figure keeps one column and the caption names no difference."""
+    record, analytic, optimal, matched, best = compare_tables()
+    optimal = optimal.copy()
+    optimal[:, 1] = best[:, 1] + 1.0                      # psi 1 away: 23 % of that panel's height 4.4
+    assert not analysis_plots.difference_shown(analytic, optimal, best=best)
+    fig = analysis_plots.plot_compare(record, analytic, optimal, matched, best)
+    assert len(fig.axes) == 3 and all(not a.get_ylabel().startswith("Δ") for a in fig.axes)
+    record = {**record, "tolerance": 1e-4}
+    assert "right: optimal" not in analysis_plots.compare_caption(record, {}, difference=False)
+    assert "right: optimal − the best member" in analysis_plots.compare_caption(record, {}, difference=True)
+
+
 def test_compare_difference_is_nan_where_the_reference_has_no_value():
     t_ref = np.array([0.0, 1.0, 2.0])
     d = analysis_plots._difference(np.array([0.5, 3.0]), np.array([1.0, 1.0]), t_ref, np.array([0.0, 0.2, 0.4]))

@@ -149,6 +149,6 @@ def test_reported_start_angles_are_wrapped(solved):
 def test_compare_reports_the_per_axis_deviation_against_the_tolerance(entry, text):
     """`ocp compare fig3` printed "optimal drift 1.41e-04", the Euclidean distance, which reads as
     a breach of the 1e-4 box; the box is per axis, and there the optimizer is at 1.0006e-4."""
-    from fluid_ocp.cli.analysis import deviation_text
+    from fluid_ocp.cli.analysis_plots import deviation_text
 
     assert deviation_text(entry, 1e-4) == text

@@ -38,3 +38,14 @@ def test_licence_is_mit_and_declared():
     data = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
     assert data["license"] == "MIT"
     assert (ROOT / "LICENSE").read_text(encoding="utf-8").startswith("MIT License")
+
+
+def test_citation_and_changelog_carry_the_version_and_the_paper():
+    """CITATION.cff names this version and the paper; CHANGELOG.md has an entry for it."""
+    version = metadata.version("fluid-ocp")
+    citation = (ROOT / "CITATION.cff").read_text(encoding="utf-8").splitlines()
+    assert f"version: {version}" in citation and "cff-version: 1.2.0" in citation
+    assert any("arXiv:1605.03823" in line for line in citation)
+    assert any("Journal of Dynamical and Control Systems" in line for line in citation)
+    changelog = (ROOT / "CHANGELOG.md").read_text(encoding="utf-8").splitlines()
+    assert "## [Unreleased]" in changelog and any(line.startswith(f"## [{version}] - ") for line in changelog)

@@ -56,6 +56,17 @@ def test_a_good_file_loads(tmp_path):
      + "[start]\ns = 0.5\n", "start.s", "outside the mass limits"),
     (lambda t: t + "[hold]\npoint = [0.1, 0.0]\n", "hold", "a transfer problem has a [target]"),
     (lambda t: t.replace("[bounds]\nsdot_max = 3.0\nOmega_max = 3.0", "").replace("kind = \"transfer\"", "kind = \"transfer\"\nbounds = 3"), "bounds", "expected a table"),
+    # misspelt: the closest allowed name is suggested
+    (lambda t: t.replace("set = \"fig3\"", "set = \"fig3\"\nGama = 0.5"), "parameters.Gama", "did you mean 'Gamma'?"),
+    (lambda t: t.replace("set = \"fig3\"", "set = \"fig3\"\ngamma = 0.5"), "parameters.gamma", "did you mean 'Gamma'?"),
+    (lambda t: t.replace("Omega_max = 3.0", "Omega_mx = 3.0"), "bounds.Omega_mx", "did you mean 'Omega_max'?"),
+    (lambda t: t.replace("kind = \"transfer\"", "kind = \"transfer\"\nGamma = 0.5"), "Gamma",
+     "did you mean 'parameters.Gamma'?"),
+    (lambda t: t.replace("kind = \"transfer\"", "kind = \"transfr\""), "kind", "did you mean 'transfer'?"),
+    (lambda t: t.replace("set = \"fig3\"", "set = \"fig33\""), "parameters.set", "did you mean 'fig3'?"),
+    (lambda t: t.replace("radius = 0.3", "radus = 0.3"), "curve", "did you mean 'radius'?"),
+    (lambda t: t.replace("type = \"circle\"", "type = \"circel\""), "curve", "did you mean 'circle'?"),
+    (lambda t: t + "[solvr]\nintervals = 10\n", "solvr", "did you mean 'solver'?"),
 ])
 def test_malformed_file_names_file_key_and_reason(tmp_path, edit, key, reason):
     path = _write(tmp_path, edit(GOOD))
@@ -86,26 +97,6 @@ def test_misspelt_problem_name_gets_a_did_you_mean():
     with pytest.raises(ProblemError, match=r"transfer-circel: name: no such problem and no such file; "
                                            r"did you mean 'transfer-circle'\? \(known: "):
         load_problem("transfer-circel")
-
-
-@pytest.mark.parametrize("edit, key, hint", [
-    (lambda t: t.replace("set = \"fig3\"", "set = \"fig3\"\nGama = 0.5"), "parameters.Gama", "Gamma"),
-    (lambda t: t.replace("set = \"fig3\"", "set = \"fig3\"\ngamma = 0.5"), "parameters.gamma", "Gamma"),
-    (lambda t: t.replace("Omega_max = 3.0", "Omega_mx = 3.0"), "bounds.Omega_mx", "Omega_max"),
-    (lambda t: t.replace("kind = \"transfer\"", "kind = \"transfer\"\nGamma = 0.5"), "Gamma", "parameters.Gamma"),
-    (lambda t: t.replace("kind = \"transfer\"", "kind = \"transfr\""), "kind", "transfer"),
-    (lambda t: t.replace("set = \"fig3\"", "set = \"fig33\""), "parameters.set", "fig3"),
-    (lambda t: t.replace("radius = 0.3", "radus = 0.3"), "curve", "radius"),
-    (lambda t: t.replace("type = \"circle\"", "type = \"circel\""), "curve", "circle"),
-    (lambda t: t + "[solvr]\nintervals = 10\n", "solvr", "solver"),
-], ids=["key", "key-case", "bounds-key", "top-level-key", "choice", "set", "curve-key", "curve-type", "table"])
-def test_misspelt_key_or_value_gets_a_did_you_mean(tmp_path, edit, key, hint):
-    path = _write(tmp_path, edit(GOOD))
-    with pytest.raises(ProblemError) as err:
-        load(path)
-    message = str(err.value)
-    assert message.startswith(f"{path}: {key}: ") and f"did you mean {hint!r}?" in message, message
-    assert "\n" not in message
 
 
 def test_a_word_like_no_key_gets_no_suggestion(tmp_path):

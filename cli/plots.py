@@ -5,7 +5,6 @@ in results/README.md."""
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 

@@ -71,10 +71,10 @@ def compare_caption(record: dict, constant: dict | None = None, difference: bool
     m, g = record["methods"], record["geometry"]
     shown = ", ".join(label for label, _ in POLAR if label not in (constant or {}))
     text = (f"{record['name']}: {shown} of the paper's analytic member "
-            f"({m['analytic']['member']}; solid), "
-            + ("of the analytic member through the optimizer's start (dotted), " if "analytic_matched" in m else "")
-            + (f"of the best analytic member ({m['analytic_best']['member']}; dash-dot), " if "analytic_best" in m else "")
-            + f"and of the optimizer (thin, dots), r/σ = {g['r_over_sigma']:.3g} ({g['region']})"
+            f"({m['analytic']['member']}; {style.LOOKS['analytic']}), "
+            + (f"of the analytic member through the optimizer's start ({style.LOOKS['matched']}), " if "analytic_matched" in m else "")
+            + (f"of the best analytic member ({m['analytic_best']['member']}; {style.LOOKS['best']}), " if "analytic_best" in m else "")
+            + f"and of the optimizer ({style.LOOKS['optimal']}), r/σ = {g['r_over_sigma']:.3g} ({g['region']})"
             + (f"; right: optimal − {_reference_name(m)}" if difference else "") + "; effort analytic "
             f"{m['analytic']['effort']:.4g}"
             + (f", best member {m['analytic_best']['effort']:.4g}" if "analytic_best" in m else "")

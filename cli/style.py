@@ -57,6 +57,8 @@ LINES = {
     "solved": dict(color=_C["blue"], ls="-", lw=1.2, marker="o", ms=3),
     "failed": dict(color=_C["vermillion"], ls="none", marker="x", ms=5, mew=1.2),
 }
+#: how a caption names a role's line (keep beside LINES: a caption must say what the figure shows)
+LOOKS = {"analytic": "solid", "matched": "dotted", "best": "dash-dot", "optimal": "thin, dots"}
 #: further series of one axes (the sweep's branches, the figures' panels a, b, ...), in order
 SERIES = (dict(color=_C["orange"], ls="--", marker="v", ms=3), dict(color=_C["sky blue"], ls=":", marker="^", ms=3),
           dict(color=_C["reddish purple"], ls="-.", marker="s", ms=3), dict(color=_C["bluish green"], ls="--", marker="D", ms=3))

@@ -238,3 +238,11 @@ def test_portrait_dots_are_large_spaced_and_on_top_of_the_curves(figs, name):
         u = np.asarray(dots[0].get_xdata()) / (2 * math.pi)
         v = np.asarray(dots[0].get_ydata()) / analysis_plots.RHO_MAX
         assert len(u) >= 5 and np.hypot(np.diff(u), np.diff(v)).min() >= analysis_plots.DOT_SPACING
+
+
+def test_the_compare_caption_names_the_line_styles_the_figure_draws():
+    words = {"-": "solid", ":": "dotted", "-.": "dash-dot", "--": "dashed"}
+    for role in ("analytic", "matched", "best"):
+        assert style.LOOKS[role] == words[style.LINES[role]["ls"]]
+    optimal = style.LINES["optimal"]
+    assert style.LOOKS["optimal"] == "thin, dots" and optimal["lw"] < 1 and optimal["marker"] == "o"

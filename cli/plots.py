@@ -1,10 +1,12 @@
-"""Plots of saved results. Each function builds and returns a ``matplotlib.figure.Figure`` and
-writes nothing; the command line saves them (PNG at 300 dpi and PDF, :func:`cli.style.save`).
+"""Plots of saved results. Each ``plot_*`` function builds and returns a
+``matplotlib.figure.Figure`` and writes nothing; the command line saves them (PNG at 300 dpi
+and PDF, :func:`cli.style.save`) through :func:`save_result_plots` and :func:`replot`.
 Only drawing: every number comes from the files. Style and sizes are cli.style's; captions are
 in results/README.md."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -196,3 +198,37 @@ def result_figures(solution: dict, traj: dict, controls: dict, costates: dict | 
     """{"path": Figure, "time": Figure} of one result (``costates`` for the switching
     functions; None when the folder has no costates.csv)."""
     return {"path": plot_path(solution, traj), "time": plot_time(solution, traj, controls, costates)}
+
+
+# -- the command line's savers: the only functions here that write files ----------------------
+def save_result_plots(folder: Path, solution: dict, traj: dict, controls: dict):
+    """Draw and save path.png/.pdf and time.png/.pdf into a result folder (costates.csv, when
+    present, for the switching functions): the ``draw`` of :func:`problems.store.write_outcome`."""
+    from fluid_ocp.problems.store import read_csv
+
+    path = Path(folder) / "costates.csv"     # absent in folders written before it existed
+    costates = read_csv(path) if path.is_file() else None
+    for stem, fig in result_figures(solution, traj, controls, costates).items():
+        style.save(fig, folder, stem)
+
+
+def replot(folder: Path):
+    """Redraw the plots of a result folder, or the plot of a sweep folder."""
+    from fluid_ocp.problems.store import SavedFileError, load_result, marker_kind
+    from fluid_ocp.problems.sweep import axis_columns, read_sweep
+
+    folder = Path(folder)
+    if (folder / "sweep.csv").is_file() and not (folder / "solution.json").is_file():
+        rows = read_sweep(folder / "sweep.csv")
+        if not rows:          # a plot drawn before would show points the table no longer has
+            if marker_kind(folder) == "sweep":
+                for stale in style.FORMATS:
+                    (folder / f"sweep.{stale}").unlink(missing_ok=True)
+            raise SavedFileError(f"{folder / 'sweep.csv'}: no points (only its header); nothing "
+                                 "to plot, and no sweep plot is kept")
+        keys = axis_columns(rows[0])
+        if len(keys) == 1:
+            style.save(plot_sweep(rows, keys[0], branches=[k for k in rows[0] if k.startswith("objective_")]),
+                       folder, "sweep")
+        return
+    save_result_plots(folder, *load_result(folder, finite=False))   # a failed solve may hold NaN

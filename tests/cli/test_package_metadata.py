@@ -49,3 +49,13 @@ def test_citation_and_changelog_carry_the_version_and_the_paper():
     assert any("Journal of Dynamical and Control Systems" in line for line in citation)
     changelog = (ROOT / "CHANGELOG.md").read_text(encoding="utf-8").splitlines()
     assert "## [Unreleased]" in changelog and any(line.startswith(f"## [{version}] - ") for line in changelog)
+
+
+def test_the_metadata_claims_only_the_platform_it_is_tested_on():
+    """Not "OS Independent": the engine imports and compiles without fcntl and its pool works
+    with spawn (tests/ocp), but the result folders rely on POSIX (os.kill(pid, 0) as a probe
+    would end a process on Windows) and the suite runs on Linux only."""
+    import tomllib
+
+    classifiers = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]["classifiers"]
+    assert [c for c in classifiers if c.startswith("Operating System")] == ["Operating System :: POSIX :: Linux"]

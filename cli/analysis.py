@@ -115,13 +115,14 @@ def write_comparison(out: Path, comparison, plot: bool = True) -> dict:
 
     from fluid_ocp.problems.store import write_outcome
 
-    from . import analysis_plots, plots
+    from . import analysis_plots, plots, style
 
     record = {**comparison.record, "versions": versions()}
-    record["caption"] = analysis_plots.compare_caption(record, analysis_plots.constant_panels(
-        comparison.analytic_table, comparison.optimal_polar, comparison.matched_table, comparison.best_table))
+    tables = (comparison.analytic_table, comparison.optimal_polar, comparison.matched_table, comparison.best_table)
+    record["caption"] = analysis_plots.compare_caption(record, analysis_plots.constant_panels(*tables),
+                                                       analysis_plots.difference_shown(*tables[:2], best=tables[3]))
     with staged_folder(out, "compare") as tmp:
-        write_outcome(tmp / "optimal", comparison.optimal, draw=plots.plot_result if plot else None)
+        write_outcome(tmp / "optimal", comparison.optimal, draw=plots.save_result_plots if plot else None)
         write_json_atomic(tmp / "comparison.json", record)
         write_text_atomic(tmp / "analytic.csv", csv_text(ANALYTIC_COLUMNS, comparison.analytic_table))
         write_text_atomic(tmp / "optimal_polar.csv", csv_text(OPTIMAL_POLAR_COLUMNS, comparison.optimal_polar))
@@ -130,13 +131,16 @@ def write_comparison(out: Path, comparison, plot: bool = True) -> dict:
         if comparison.best_table is not None:
             write_text_atomic(tmp / "analytic_best.csv", csv_text(ANALYTIC_COLUMNS, comparison.best_table))
         if plot:
-            analysis_plots.plot_compare(tmp, record, comparison.analytic_table, comparison.optimal_polar,
-                                        comparison.matched_table, best=comparison.best_table)
+            style.save(analysis_plots.plot_compare(record, comparison.analytic_table, comparison.optimal_polar,
+                                                   comparison.matched_table, best=comparison.best_table),
+                       tmp, "compare")
     return record
 
 
 def run_compare(args) -> int:
     from fluid_ocp.problems.compare import compare
+
+    from . import analysis_plots
 
     _check(args)
     spec = _spec(args)
@@ -158,7 +162,7 @@ def run_compare(args) -> int:
         if key in m:
             e = m[key]
             T = "indefinite" if e["indefinite"] else f"{e['holding_time']:.6g}"
-            print(f"  {key:<16} drift {e['full_model_drift']:.2e}  max|Omega| {e['peak_abs_Omega']:.5g}  "
+            print(f"  {key:<16} {analysis_plots.deviation_text(e, record['tolerance'])}  max|Omega| {e['peak_abs_Omega']:.5g}  "
                   f"max|sdot| {e['peak_abs_sdot']:.5g}  effort {e['effort']:.6g}  holding {T}")
     print(f"  wrote {out}/")
     return EXIT_OK if m["optimal"]["success"] else EXIT_FAILED
@@ -168,7 +172,7 @@ def run_compare(args) -> int:
 def run_figures(args) -> int:
     from fluid_ocp.problems.figures import NAMES, figure
 
-    from . import analysis_plots
+    from . import analysis_plots, style
     from .args import InputError
 
     names = NAMES if not args.only else tuple(n.strip() for n in args.only.split(",") if n.strip())
@@ -183,7 +187,7 @@ def run_figures(args) -> int:
     with staged_folder(out, "figures") as tmp, Progress("figures", len(names), quiet=args.quiet, unit="fig") as bar:
         for k, name in enumerate(names):
             d = figure(name)
-            analysis_plots.plot_figure(tmp, name, d, formats)
+            style.save(analysis_plots.plot_figure(name, d), tmp, name, formats)
             summary[name] = {k: v for k, v in d.items() if isinstance(v, (int, float, str))}
             bar.write(f"{name}: {d['caption']}")
             bar(k + 1, len(names), note=name)
@@ -206,14 +210,14 @@ def holdmap_csv(rows) -> str:
 
 
 def write_holdmap(out: Path, hm, plot: bool = True):
-    from . import analysis_plots
+    from . import analysis_plots, style
 
     with staged_folder(out, "holdmap") as tmp:
         write_text_atomic(tmp / "holdmap.csv", holdmap_csv(hm.rows))
         write_json_atomic(tmp / "holdmap.json", {**hm.settings, "caption": analysis_plots.holdmap_caption(hm.settings),
                                                  "rows": hm.rows, "versions": versions()})
         if plot:
-            analysis_plots.plot_holdmap(tmp, hm.rows, hm.settings)
+            style.save(analysis_plots.plot_holdmap(hm.rows, hm.settings), tmp, "holdmap")
 
 
 def run_holdmap(args) -> int:

@@ -176,10 +176,10 @@ def cmd_solve(args) -> int:
 
 
 def _plotter():
-    """cli.plots.plot_result, imported only when something is drawn (matplotlib is slow to load)."""
-    from .plots import plot_result
+    """cli.plots.save_result_plots, imported only when something is drawn (matplotlib is slow to load)."""
+    from .plots import save_result_plots
 
-    return plot_result
+    return save_result_plots
 
 
 def how_sure(ms: dict) -> str:
@@ -208,7 +208,7 @@ def cmd_sweep(args) -> int:
     check_flags(spec, args)
     for key, values in axes:      # every point is validated before anything is solved
         for value in values:
-            spec.with_overrides({key: value})
+            spec.with_overrides({key: value}, source="--gamma" if args.gamma and key == "parameters.Gamma" else "--grid")
     if args.scheduler:
         try:
             import distributed  # noqa: F401

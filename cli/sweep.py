@@ -37,7 +37,7 @@ class SweepProgress:
 def drawer(name: str):
     """The ``draw`` of :func:`problems.sweep.run_sweep`: the sweep plot (cli.plots.plot_sweep)."""
     def draw(out: Path, rows: list[dict], key: str, branches: list[str]):
-        from . import plots
+        from . import plots, style
 
-        plots.plot_sweep(out, rows, name, key, branches=branches)
+        style.save(plots.plot_sweep(rows, key, branches=branches), out, "sweep")
     return draw

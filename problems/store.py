@@ -357,7 +357,7 @@ def write_outcome(folder: Path, outcome, draw=None) -> dict:
     into place at the end; returns its record.
 
     ``draw(folder, solution, trajectory, controls)``, when given, draws the plots into the
-    folder before the rename (the command line's ``cli.plots.plot_result``).
+    folder before the rename (the command line's ``cli.plots.save_result_plots``).
     """
     record = {**outcome.record, "versions": versions()}
     with staged_folder(folder) as tmp:

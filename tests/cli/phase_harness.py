@@ -18,7 +18,7 @@ HELD = {"screen": ("fluid_ocp.ocp.search.runs", "screen"),
         "polish": ("fluid_ocp.ocp.search.runs", "polish"),
         "sweep": ("fluid_ocp.problems.sweep", "run_task"),
         "check": ("fluid_ocp.problems.solve", "_full_check"),
-        "plot": ("fluid_ocp.cli.plots", "plot_result")}
+        "plot": ("fluid_ocp.cli.plots", "save_result_plots")}
 
 
 def hold(module_name: str, name: str, marker: Path) -> None:

@@ -40,6 +40,17 @@ def test_licence_is_mit_and_declared():
     assert (ROOT / "LICENSE").read_text(encoding="utf-8").startswith("MIT License")
 
 
+def test_citation_and_changelog_carry_the_version_and_the_paper():
+    """CITATION.cff names this version and the paper; CHANGELOG.md has an entry for it."""
+    version = metadata.version("fluid-ocp")
+    citation = (ROOT / "CITATION.cff").read_text(encoding="utf-8").splitlines()
+    assert f"version: {version}" in citation and "cff-version: 1.2.0" in citation
+    assert any("arXiv:1605.03823" in line for line in citation)
+    assert any("Journal of Dynamical and Control Systems" in line for line in citation)
+    changelog = (ROOT / "CHANGELOG.md").read_text(encoding="utf-8").splitlines()
+    assert "## [Unreleased]" in changelog and any(line.startswith(f"## [{version}] - ") for line in changelog)
+
+
 def test_the_metadata_claims_only_the_platform_it_is_tested_on():
     """Not "OS Independent": the engine imports and compiles without fcntl and its pool works
     with spawn (tests/ocp), but the result folders rely on POSIX (os.kill(pid, 0) as a probe

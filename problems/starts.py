@@ -47,6 +47,15 @@ SEEDED_HORIZON = 0.4
 SPIN_SPEEDS = (0.25, -0.25, 0.75, -0.75)
 SPIN_HORIZONS = (0.7,)
 SPIN_AFTER = 16
+# switched spins (closed curves), after the spins: the mass slow (SWITCH_SPEEDS x sdot_max) and
+# the rotor at one bound, then at the other from SWITCH_AT of the horizon (SWITCH_HORIZONS x the
+# estimate). At Gamma = 0 a transfer's optima have the rotor bang-bang (it enters the dynamics
+# linearly) with the mass on a singular arc; the constant spins above have no switch, and on the
+# generated family the best basin of family-14 (a rotor switch near mid-horizon, s' = -0.14
+# sdot_max) was reached by 3 of 1000 starts and by 1 of these 8 (benchmarks/family_bench.py)
+SWITCH_SPEEDS = (0.25, -0.25)
+SWITCH_AT = 0.5
+SWITCH_HORIZONS = (0.7, 1.0)
 
 
 @dataclass(frozen=True)
@@ -218,7 +227,8 @@ class StartSequence:
         # spins (a closed curve only): the rotor at its bound, the mass at a constant fraction
         # of its top speed, for fractions of the estimated horizon
         self.spins = [] if self.bounded else [
-            (c, om, f) for f in SPIN_HORIZONS for om in (1.0, -1.0) for c in SPIN_SPEEDS]
+            (c, om, f, None) for f in SPIN_HORIZONS for om in (1.0, -1.0) for c in SPIN_SPEEDS] + [
+            (c, om, f, SWITCH_AT) for f in SWITCH_HORIZONS for om in (1.0, -1.0) for c in SWITCH_SPEEDS]
 
     def _kind(self, i: int) -> tuple[str, int]:
         """("line" | "plan" | "spin" | "seeded", index within its kind) of start i: the straight
@@ -242,8 +252,9 @@ class StartSequence:
         if kind == "line":
             return f"straight line, horizon {self.horizon:.3g}"
         if kind == "spin":
-            c, om, f = self.spins[i]
-            return f"spin {i}: s' = {c:g} sdot_max, Omega = {om:g} Omega_max, horizon {f:g} x estimate"
+            c, om, f, at = self.spins[i]
+            switch = "" if at is None else f", then {-om:g} Omega_max from {at:g} of it"
+            return f"spin {i}: s' = {c:g} sdot_max, Omega = {om:g} Omega_max, horizon {f:g} x estimate{switch}"
         if kind == "plan":
             pl = self.plans[i]
             return f"plan {i}: turn {pl.turn:.3g}, gait T={pl.gait.period:.3g}, {pl.periods:.3g} periods"
@@ -256,10 +267,12 @@ class StartSequence:
         if kind == "line":    # measured: the best start of transfer-gamma0 (8.4506 vs 8.4287)
             return ocp.guess.linear_guess(problem, tf=float(np.clip(self.horizon, lo, hi)))
         if kind == "spin":
-            c, om, f = self.spins[i]
-            u = np.array([c * self.sdot, om * self.Om])
-            return ocp.guess.simulate_guess(problem, lambda t: u, tf=float(np.clip(f * self.horizon, lo, hi)),
-                                            x0=x0, steps=MIN_STEPS)
+            c, om, f, at = self.spins[i]
+            tf = float(np.clip(f * self.horizon, lo, hi))
+            switch = math.inf if at is None else at * tf
+            return ocp.guess.simulate_guess(
+                problem, lambda t: np.array([c * self.sdot, (om if t < switch else -om) * self.Om]),
+                tf=tf, x0=x0, steps=MIN_STEPS)
         if kind == "plan":
             pl = self.plans[i]
             tf = float(np.clip(pl.horizon, lo, hi))

@@ -57,17 +57,25 @@ def test_spins_follow_the_first_plans_on_a_closed_curve_and_keep_the_seeded_star
 
     from fluid_ocp.problems import load_problem
     from fluid_ocp.problems.build import build, start_sequence
-    from fluid_ocp.problems.starts import SPIN_AFTER, StartSequence
+    from fluid_ocp.problems.starts import SPIN_AFTER, SWITCH_AT, StartSequence
 
     built = build(load_problem("transfer-gamma0"))
     seq = start_sequence(built)
     b, n_plans, n_spins = built.spec.bounds, len(seq.plans), len(seq.spins)
-    assert n_spins == 8 and n_plans > SPIN_AFTER
+    assert n_spins == 8 + 8 and n_plans > SPIN_AFTER         # 8 spins, then 8 switched spins
     assert seq.describe(SPIN_AFTER).startswith("plan") and seq.describe(SPIN_AFTER + 1).startswith("spin 0")
     assert seq.describe(SPIN_AFTER + n_spins + 1).startswith(f"plan {SPIN_AFTER}:")
     spin = seq(built.problem, SPIN_AFTER + 1)              # s' = 0.25 sdot_max, rotor at +Omega_max
     assert spin.tf == pytest.approx(0.7 * seq.horizon)
     assert np.allclose(spin.control(np.array([0.0, spin.tf / 2])), [[0.25 * b["sdot_max"], b["Omega_max"]]] * 2)
+    # the first switched spin: s' = 0.25 sdot_max, the rotor at +Omega_max, then at -Omega_max
+    # from SWITCH_AT of its horizon (0.7 x the estimate)
+    switched = seq(built.problem, SPIN_AFTER + 1 + 8)
+    assert seq.describe(SPIN_AFTER + 1 + 8).endswith(f"then -1 Omega_max from {SWITCH_AT:g} of it")
+    assert switched.tf == pytest.approx(0.7 * seq.horizon)
+    before, after = 0.99 * SWITCH_AT * switched.tf, 1.01 * SWITCH_AT * switched.tf
+    assert np.allclose(switched.control(np.array([before, after])),
+                       [[0.25 * b["sdot_max"], b["Omega_max"]], [0.25 * b["sdot_max"], -b["Omega_max"]]])
     # the seeded starts are the same as without spins (their random stream depends on their number)
     plain = StartSequence(list(built.plans), built.spec, built.spec.solver["seed"], built.problem.tf_initial)
     plain.spins = []

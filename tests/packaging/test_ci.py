@@ -31,3 +31,11 @@ def test_ci_runs_the_readme_install_and_test_commands_inside_a_fresh_venv():
 
 def test_the_readme_installs_into_a_venv_too():
     assert first_block("Install and run")[0] == "python -m venv .venv && . .venv/bin/activate"
+
+
+def test_ci_builds_the_docs_with_warnings_as_errors_from_the_docs_extra_after_the_tests():
+    commands = ci_commands()
+    test = commands.index("python -m pytest -q")
+    docs = commands.index('python -m pip install -e ".[docs]"')
+    build = next(i for i, c in enumerate(commands) if re.search(r"\bmkdocs build --strict\b", c))
+    assert test < docs < build

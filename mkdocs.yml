@@ -19,6 +19,7 @@ hooks:
   - docs/hooks.py
 exclude_docs: |
   hooks.py
+  griffe_roles.py
 
 plugins:
   - search
@@ -30,6 +31,7 @@ plugins:
           # docs/hooks.py lays that mapping out as links under build/docs-src/ (git-ignored)
           paths: [build/docs-src]
           options:
+            extensions: [docs/griffe_roles.py:SphinxRoles]   # :func:`x` in a docstring -> `x`
             docstring_style: numpy
             show_source: false
             show_root_heading: true

@@ -82,7 +82,10 @@ def build(spec: ProblemSpec) -> Built:
     x_lb = [-math.inf, -math.inf, -math.inf, *s_lb]
     x_ub = [math.inf, math.inf, math.inf, *s_ub]
     free_end = [-math.inf] * (model.nz - 2), [math.inf] * (model.nz - 2)
-    common = dict(dynamics=model.f, p=p, u_lb=-u_max, u_ub=u_max, x_lb=x_lb, x_ub=x_ub, name=spec.name)
+    # the model's names (x, y, alpha, s | sdot, Omega; a fixed mass has no s, no sdot), so that
+    # sol.state("x") and sol.control("Omega") work on every solve of a named problem
+    common = dict(dynamics=model.f, p=p, u_lb=-u_max, u_ub=u_max, x_lb=x_lb, x_ub=x_ub, name=spec.name,
+                  state_names=model.state_names, control_names=model.control_names)
 
     if spec.kind == "transfer":
         tol = spec.target.get("tolerance", 0.0)

@@ -9,7 +9,7 @@ from typing import Any, Callable, Dict, List, Optional
 import numpy as np
 
 __all__ = ["Solution", "STATUS", "MESSAGES", "map_status", "status_message", "jsonable",
-           "format_summary"]
+           "format_summary", "format_html"]
 
 #: IPOPT ``return_status`` -> engine status (anything else is "failed").
 STATUS = {
@@ -276,13 +276,9 @@ class Solution:
             values = self.u[k]
         return values[0] if np.ndim(t) == 0 else values
 
-    def summary(self) -> str:
-        """A few lines for people: status, objective, T, iterations, time, verification, starts.
-
-        Like SciPy's ``OptimizeResult`` printout; no arrays. ``repr(sol)`` is the same text.
-        """
-        ms = self.multistart
-        return format_summary("Solution", {
+    def summary_fields(self) -> Dict[str, Any]:
+        """The labelled values of :meth:`summary` and of the notebook table (None: left out)."""
+        return {
             "status": status_text(self.status, self.return_status, getattr(self, "message", None)),
             "objective": self.objective,
             "T": self.tf,
@@ -290,11 +286,22 @@ class Solution:
             "time": self.stats.get("t_solve"),
             "method": f"{self.method}, N = {self.intervals}",
             "max defect": self.verification.get("max_defect"),
-            "starts": starts_text(ms),
-        })
+            "starts": starts_text(self.multistart),
+        }
+
+    def summary(self) -> str:
+        """A few lines for people: status, objective, T, iterations, time, verification, starts.
+
+        Like SciPy's ``OptimizeResult`` printout; no arrays. ``repr(sol)`` is the same text.
+        """
+        return format_summary("Solution", self.summary_fields())
 
     def __repr__(self) -> str:
         return self.summary()
+
+    def _repr_html_(self) -> str:
+        """The summary as a two-column table, for Jupyter."""
+        return format_html("Solution", self.summary_fields())
 
     def to_dict(self) -> Dict[str, Any]:
         """JSON-safe summary (arrays become lists, non-finite floats None)."""
@@ -340,13 +347,38 @@ def format_summary(title: str, fields: Dict[str, Any]) -> str:
     """
     rows = [(k, v) for k, v in fields.items() if v is not None]
     width = max((len(k) for k, _ in rows), default=0)
+    return "\n".join([title] + [f"  {k:>{width}}: {field_text(k, v)}" for k, v in rows])
 
-    def text(key, value):
-        if isinstance(value, (bool, np.bool_)):
-            return str(bool(value))
-        if isinstance(value, (float, np.floating)):
-            if key == "time":
-                return f"{float(value):.3g} s"
-            return f"{float(value):.3e}" if key in ("max defect", "full-model deviation") else f"{float(value):.8g}"
-        return str(value)
-    return "\n".join([title] + [f"  {k:>{width}}: {text(k, v)}" for k, v in rows])
+
+def field_text(key: str, value: Any) -> str:
+    """One value of a summary as text: floats to 8 digits, deviations as 1.234e-05, the solve
+    time in seconds."""
+    if isinstance(value, (bool, np.bool_)):
+        return str(bool(value))
+    if isinstance(value, (float, np.floating)):
+        if key == "time":
+            return f"{float(value):.3g} s"
+        return f"{float(value):.3e}" if key in ("max defect", "full-model deviation") else f"{float(value):.8g}"
+    return str(value)
+
+
+def format_html(title: str, fields: Dict[str, Any]) -> str:
+    """The fields of :func:`format_summary` as a small HTML table (Jupyter's ``_repr_html_``):
+    the title as its caption, one row per field that is not None, the same texts.
+
+    Parameters
+    ----------
+    title : str
+    fields : dict
+        Ordered ``{label: value}``; None values are left out.
+
+    Returns
+    -------
+    str
+    """
+    from html import escape
+
+    rows = "".join(f"<tr><th style=\"text-align:right\">{escape(k)}</th>"
+                   f"<td style=\"text-align:left\">{escape(field_text(k, v))}</td></tr>"
+                   for k, v in fields.items() if v is not None)
+    return f"<table><caption style=\"text-align:left\"><b>{escape(title)}</b></caption>{rows}</table>"

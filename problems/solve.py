@@ -21,7 +21,7 @@ from fluid_ocp.ocp.guess import Guess, from_solution
 from fluid_ocp.ocp.search.multistart import multistart
 from fluid_ocp.ocp.search.grid import ScreenGrid
 from fluid_ocp.ocp.search.strategy import Search, search
-from fluid_ocp.ocp.solution import format_summary, starts_text, status_text
+from fluid_ocp.ocp.solution import format_html, format_summary, starts_text, status_text
 from fluid_ocp.ocp.transcriptions.base import compile_setting
 
 from .build import Built, build, gait_builders, start_sequence
@@ -61,7 +61,8 @@ class Outcome:
         trajectory, controls, costates as named tables (``problems.tables``).
 
     ``print(outcome)`` (or :meth:`summary`) gives a few lines: status, objective, T,
-    iterations, solve time, both verifications and the starts.
+    iterations, solve time, both verifications and the starts; a notebook shows them as a
+    table.
     """
 
     built: Built
@@ -81,24 +82,48 @@ class Outcome:
     def costates(self) -> Table | None:
         return self.tables.costates
 
-    def summary(self) -> str:
-        """Status, objective, T, iterations, time, verification and starts (no arrays)."""
+    def summary_fields(self) -> dict:
+        """The labelled values of :meth:`summary` and of the notebook table (None: left out).
+
+        N is the solution's own grid (``solution.intervals``), with the grid it was refined from
+        when that differs (mesh refinement, a search's polish, a hold's box passes).
+        """
         r, sol = self.record, self.solution
-        return format_summary(f"Outcome of {r['name']} ({r['kind']})", {
+        return {
             "status": status_text(r["status"], sol.return_status,
                                   r.get("status_reason") or r.get("message")),
-            "objective": r["objective"],
-            "T": r["final_time"],
+            "objective": _number(r["objective"]),
+            "T": _number(r["final_time"]),
             "iterations": r["iterations"],
             "time": (r.get("timings") or {}).get("t_solve"),
-            "method": f"{r['method']}, N = {r['options']['intervals']}",
+            "method": f"{r['method']}, {grid_text(sol.intervals, r['options']['intervals'])}",
             "max defect": r["verification"].get("max_defect"),
             "full-model deviation": r["verification"].get("full_model_max_deviation"),
             "starts": starts_text(r.get("multistart")),
-        })
+        }
+
+    def summary(self) -> str:
+        """Status, objective, T, iterations, time, verification and starts (no arrays)."""
+        r = self.record
+        return format_summary(f"Outcome of {r['name']} ({r['kind']})", self.summary_fields())
 
     def __repr__(self) -> str:
         return self.summary()
+
+    def _repr_html_(self) -> str:
+        """The summary as a two-column table, for Jupyter."""
+        r = self.record
+        return format_html(f"Outcome of {r['name']} ({r['kind']})", self.summary_fields())
+
+
+def grid_text(intervals: int, requested: int) -> str:
+    """"N = 211 (refined from 50)": the solution's grid, and the one it started from if other."""
+    return f"N = {intervals}" + (f" (refined from {requested})" if requested != intervals else "")
+
+
+def _number(value) -> float:
+    """A record's number; null (the objective of a failed solve in a saved record) is NaN."""
+    return float("nan") if value is None else value
 
 
 def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None = None,

@@ -188,9 +188,21 @@ SOLVER_DEFAULTS = {"method": "multiple-shooting", "intervals": 40, "degree": 3,
                    "jobs": None, "budget": None}   # jobs None: the number of cores; budget None: no clock
 
 
-@dataclass(frozen=True)
+def _brief(value) -> str:
+    """A value of a problem file, short: numbers as %g, lists in brackets."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, list)):
+        return str(value)
+    if isinstance(value, list):
+        return "[" + ", ".join(_brief(v) for v in value) + "]"
+    return f"{value:g}"
+
+
+@dataclass(frozen=True, repr=False)
 class ProblemSpec:
-    """A validated problem: the raw tables plus the objects built from them."""
+    """A validated problem: the raw tables plus the objects built from them.
+
+    ``repr(spec)`` is a few lines (name, kind, body, Γ, target or hold, bounds, solver).
+    """
 
     source: str
     data: dict
@@ -235,6 +247,41 @@ class ProblemSpec:
         if "hold" not in self.data:
             return {}
         return {**HOLD_DEFAULTS, **self.data["hold"]}
+
+    def __repr__(self) -> str:
+        """A few lines: name, kind and source; the body (parameter set, curve, shell); Γ; the
+        target or the hold; the bounds; the solver's key settings. ``spec.data`` has it all."""
+        def table(name, skip=()):
+            return ", ".join(f"{k} = {_brief(v)}" for k, v in self.data.get(name, {}).items()
+                             if k not in skip)
+
+        prm = self.data["parameters"]
+        body = f"parameter set {prm['set']}" if "set" in prm else "parameters given"
+        changed = table("parameters", skip=("set", "Gamma"))
+        body += f" ({changed})" if changed else ""
+        curve = self.data["curve"]
+        lines = [f"ProblemSpec {self.name!r} ({self.kind}) from {self.source}",
+                 f"  body: {body}; shell {table('shell') or 'default'}",
+                 f"  curve: {curve.get('type', '?')}" + (f", {table('curve', skip=('type',))}"
+                                                         if len(curve) > 1 else ""),
+                 f"  Γ: {self.params.Gamma:g}"]
+        if self.kind == "transfer":
+            tol = self.target.get("tolerance")
+            lines.append(f"  target: ({self.target['x']:g}, {self.target['y']:g})"
+                         + (f" ± {tol:g}" if tol else ""))
+        else:
+            h = self.hold
+            span = (f"horizon {h['horizon']:g}" if self.kind == "hold"
+                    else f"horizon up to {h['horizon_max']:g}")
+            lines.append(f"  hold: point ({h['point'][0]:g}, {h['point'][1]:g}), {span}, "
+                         f"box ± {h['tolerance']:g}, weight {h['weight']:g}")
+        lines.append("  bounds: " + table("bounds"))
+        sv = self.solver
+        method = sv["method"] + (f" (degree {sv['degree']})" if sv["method"] == "collocation" else "")
+        lines.append(f"  solver: {method}, N = {sv['intervals']}, {sv['starts']} "
+                     f"start{'s' if sv['starts'] != 1 else ''}, tf in [{sv['tf_min']:g}, "
+                     f"{sv['tf_max']:g}], {sv['nlp']}")
+        return "\n".join(lines)
 
     def level_set(self, params: Parameters | None = None) -> tuple[float, float, float]:
         params = self.params if params is None else params

@@ -113,8 +113,6 @@ def write_comparison(out: Path, comparison, plot: bool = True) -> dict:
     """The compare folder: comparison.json, analytic*.csv, optimal_polar.csv, plots, optimal/."""
     from fluid_ocp.problems.compare import ANALYTIC_COLUMNS, OPTIMAL_POLAR_COLUMNS
 
-    from fluid_ocp.problems.store import write_outcome
-
     from . import analysis_plots, plots, style
 
     record = {**comparison.record, "versions": versions()}
@@ -122,7 +120,7 @@ def write_comparison(out: Path, comparison, plot: bool = True) -> dict:
     record["caption"] = analysis_plots.compare_caption(record, analysis_plots.constant_panels(*tables),
                                                        analysis_plots.difference_shown(*tables[:2], best=tables[3]))
     with staged_folder(out, "compare") as tmp:
-        write_outcome(tmp / "optimal", comparison.optimal, draw=plots.save_result_plots if plot else None)
+        comparison.optimal.save(tmp / "optimal", draw=plots.save_result_plots if plot else None)
         write_json_atomic(tmp / "comparison.json", record)
         write_text_atomic(tmp / "analytic.csv", csv_text(ANALYTIC_COLUMNS, comparison.analytic_table))
         write_text_atomic(tmp / "optimal_polar.csv", csv_text(OPTIMAL_POLAR_COLUMNS, comparison.optimal_polar))

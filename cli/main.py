@@ -143,7 +143,7 @@ def cmd_list(args) -> int:
 
 def cmd_solve(args) -> int:
     from fluid_ocp.problems.solve import solve
-    from fluid_ocp.problems.store import check_destination, write_outcome
+    from fluid_ocp.problems.store import check_destination
 
     spec = load_spec(args)
     check_flags(spec, args)
@@ -157,7 +157,7 @@ def cmd_solve(args) -> int:
     with Progress(f"{spec.name} starts", runs, quiet=args.quiet, unit="run") as bar:
         result = solve(spec, progress=bar, **_solve_kwargs(args), budget=args.budget, jobs=args.jobs)
         bar.phase("write" + (" and plot" if args.plots else ""), 1)
-        write_outcome(out, result, draw=_plotter() if args.plots else None)
+        result.save(out, draw=_plotter() if args.plots else None)      # Outcome.save
         bar(1, 1)
     r = result.record
     status = r["status"] if r["success"] else f"{r['status']} ({r.get('message') or r.get('return_status')})"

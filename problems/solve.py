@@ -31,9 +31,8 @@ from .seeds import start_guesses
 from .starts import gait_periods
 from .spec import ProblemError, ProblemSpec
 from .status import SUCCESS, honest_status
-from .tables import ResultTables, Table, result_tables
+from .tables import TRAJECTORY_SAMPLES, ResultTables, Table, result_tables
 
-TRAJECTORY_SAMPLES = 8   # dense samples per interval in trajectory.csv
 BOX_PASSES = 3           # at most this many re-solves to keep a hold in its box (_keep_in_box)
 GAIT_RESOLUTION = 4        # screening intervals per period of the best gait
 MAX_SCREEN_INTERVALS = 200
@@ -62,7 +61,8 @@ class Outcome:
 
     ``print(outcome)`` (or :meth:`summary`) gives a few lines: status, objective, T,
     iterations, solve time, both verifications and the starts; a notebook shows them as a
-    table.
+    table. :meth:`save` writes the result folder ``ocp solve`` writes, and
+    :func:`problems.results.load` (``fluid_ocp.load``) reads one back into an Outcome.
     """
 
     built: Built
@@ -81,6 +81,38 @@ class Outcome:
     @property
     def costates(self) -> Table | None:
         return self.tables.costates
+
+    def save(self, folder, draw=None) -> dict:
+        """Write the result folder of this solve: solution.json, trajectory.csv, controls.csv,
+        costates.csv, what ``ocp solve --no-plots`` writes, through the same function
+        (:func:`problems.store.write_outcome`: assembled aside and renamed into place whole).
+
+        Parameters
+        ----------
+        folder : str or Path
+            A new or empty folder, or a result folder written by fluid-ocp (it is replaced).
+        draw : callable, optional
+            ``draw(folder, record, trajectory, controls)`` draws plots into the folder before
+            it is put in place; ``ocp solve`` passes ``fluid_ocp.cli.plots.save_result_plots``
+            (``ocp plot FOLDER`` draws them later).
+
+        Returns
+        -------
+        dict
+            The record written (solution.json, with ``versions``).
+
+        Raises
+        ------
+        problems.store.OutputError
+            ``folder`` holds files fluid-ocp did not write (nothing is touched).
+        problems.store.WriteError
+            The folder could not be written (e.g. a full disk); what was there is intact.
+        """
+        from pathlib import Path
+
+        from .store import write_outcome
+
+        return write_outcome(Path(folder), self, draw=draw)
 
     def summary_fields(self) -> dict:
         """The labelled values of :meth:`summary` and of the notebook table (None: left out).
@@ -416,11 +448,18 @@ def _costates(built: Built, sol) -> np.ndarray:
 
 
 def _tables(built: Built, sol) -> tuple[np.ndarray, np.ndarray]:
-    """trajectory.csv rows (dense samples) and controls.csv rows (zero-order hold)."""
+    """trajectory.csv rows (dense samples) and controls.csv rows (zero-order hold).
+
+    The rows at the grid nodes (every TRAJECTORY_SAMPLES-th, and the last) hold the node states
+    themselves, so a saved result gives back ``sol.x`` exactly (:func:`problems.results.load`);
+    the dense state at the last node is the last interval's end, which differs from the node
+    by the continuity defect.
+    """
     t_nodes = np.asarray(sol.t, float)
     fr = np.linspace(0.0, 1.0, TRAJECTORY_SAMPLES + 1)[:-1]
     t = np.append((t_nodes[:-1, None] + np.diff(t_nodes)[:, None] * fr).ravel(), t_nodes[-1])
     Z = np.asarray(sol.state(t), float)
+    Z[::TRAJECTORY_SAMPLES] = np.asarray(sol.x, float)
     U = np.asarray(sol.control(t), float)
     W, mass = built.model.velocity.map(len(t))(Z.T, U.T, np.tile(np.array(built.p)[:, None], len(t)))
     Z, U = built.model.curve_layout(Z, U)

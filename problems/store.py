@@ -30,7 +30,7 @@ import numpy as np
 from fluid_ocp.ocp.solution import jsonable
 
 from .recheck import RecordError, recheck
-from .tables import CONTROL_COLUMNS, COSTATE_COLUMNS, TRAJECTORY_COLUMNS  # noqa: F401
+from .tables import CONTROL_COLUMNS, COSTATE_COLUMNS, TRAJECTORY_COLUMNS, TRAJECTORY_SAMPLES  # noqa: F401
 
 
 def versions() -> dict:
@@ -328,8 +328,6 @@ def load_result(folder: Path, finite: bool = True) -> tuple[dict, dict, dict]:
     time, the trajectory ``TRAJECTORY_SAMPLES`` rows per interval plus the last one, and (with
     ``finite``) every number finite. Raises :class:`SavedFileError` naming the file.
     """
-    from .solve import TRAJECTORY_SAMPLES
-
     folder = Path(folder)
     solution = read_json(folder / "solution.json")
     for key in ("final_time", "parameters", "curve", "level_set", "success"):
@@ -354,7 +352,8 @@ def load_result(folder: Path, finite: bool = True) -> tuple[dict, dict, dict]:
 
 def write_outcome(folder: Path, outcome, draw=None) -> dict:
     """The complete result folder of one solve (a :class:`problems.solve.Outcome`), renamed
-    into place at the end; returns its record.
+    into place at the end; returns its record. ``Outcome.save`` and ``ocp solve`` both write
+    through here.
 
     ``draw(folder, solution, trajectory, controls)``, when given, draws the plots into the
     folder before the rename (the command line's ``cli.plots.save_result_plots``).

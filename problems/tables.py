@@ -14,6 +14,7 @@ import numpy as np
 
 from fluid_ocp.models.reduced import CONTROLS, LEVEL_SET, MASS, STATE, VELOCITY
 
+TRAJECTORY_SAMPLES = 8   # dense samples per interval in trajectory.csv (the nodes among them)
 TRAJECTORY_COLUMNS = ("t", *STATE, *CONTROLS, *MASS, *VELOCITY)
 CONTROL_COLUMNS = ("t_start", "t_end", *CONTROLS)
 COSTATE_COLUMNS = ("t", *(f"lambda_{s}" for s in STATE), "H", *(f"dH_d{c}" for c in CONTROLS))

@@ -2,9 +2,10 @@
 inside functions too), checked against the rules and for cycles.
 
 models/ and ocp/ import nothing of the other project packages, problems/ imports models/ and
-ocp/, cli/ imports only problems/ and the version. The folders are packages of one namespace
-through pyproject.toml's package-dir (ocp/ is fluid_ocp.ocp, ...), which path-based tools do not
-see; this test reads the mapping from there.
+ocp/, cli/ imports only problems/ and the version, and the top package fluid_ocp (fluid_ocp/, its
+one __init__.py: fluid_ocp.load, fluid_ocp.solve, ...) only problems/; no layer imports the top.
+The folders are packages of one namespace through pyproject.toml's package-dir (ocp/ is
+fluid_ocp.ocp, ...), which path-based tools do not see; this test reads the mapping from there.
 """
 import ast
 import tomllib
@@ -13,8 +14,11 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+#: the layer of the top package, fluid_ocp itself
+TOP = "top"
 #: package -> the other project packages it may import
-ALLOWED = {"models": set(), "ocp": set(), "problems": {"models", "ocp"}, "cli": {"problems"}}
+ALLOWED = {"models": set(), "ocp": set(), "problems": {"models", "ocp"}, "cli": {"problems"},
+           TOP: {"problems"}}
 #: single modules a layer may import beyond ALLOWED: the CLI's version string
 EXCEPTIONS = {"cli": {"fluid_ocp.ocp._version"}}
 
@@ -64,7 +68,8 @@ def graph(root: Path = ROOT) -> tuple[dict[str, Path], dict[str, list[tuple[str,
 
 
 def layer(module: str) -> str:
-    return module.split(".")[1]
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else TOP
 
 
 def upward(mods, edges) -> list[str]:
@@ -121,9 +126,24 @@ def cycles(edges) -> list[list[str]]:
 MODS, EDGES = graph()
 
 
-def test_the_mapping_covers_the_four_layers():
+def test_the_mapping_covers_the_four_layers_and_the_top():
     assert {layer(m) for m in MODS} == set(ALLOWED)
     assert len(MODS) > 60           # every module was found, subpackages included
+    assert [m for m in MODS if layer(m) == TOP] == ["fluid_ocp"]      # one __init__.py
+
+
+def test_the_top_package_only_re_exports_problems_names():
+    """Every name fluid_ocp gives comes from fluid_ocp.problems, imported on first use (an
+    import at its top would load the model and CasADi for ``import fluid_ocp.ocp``)."""
+    import fluid_ocp
+
+    targets = {t for t, _ in EDGES["fluid_ocp"]}
+    assert targets and all(layer(t) == "problems" for t in targets), targets
+    tree = ast.parse(MODS["fluid_ocp"].read_text(encoding="utf-8"))
+    assert not [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))
+                and getattr(n, "module", None) != "__future__"]
+    for name in fluid_ocp.__all__:
+        assert getattr(fluid_ocp, name) is not None, name
 
 
 @pytest.mark.parametrize("package", sorted(ALLOWED))

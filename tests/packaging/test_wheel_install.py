@@ -60,6 +60,25 @@ def test_wheel_holds_one_namespace(installed):
     tops = {n.split("/")[0] for n in zipfile.ZipFile(wheel).namelist() if not n.endswith(".dist-info/") }
     tops = {t for t in tops if not t.endswith(".dist-info")}
     assert tops == {"fluid_ocp"}
+    # the top package is a regular one: its __init__.py, beside the layers' folders
+    assert {"fluid_ocp/__init__.py", "fluid_ocp/py.typed", "fluid_ocp/ocp/__init__.py",
+            "fluid_ocp/problems/results.py"} <= set(zipfile.ZipFile(wheel).namelist())
+
+
+def test_installed_top_package_saves_and_loads_a_result_beside_user_modules(installed):
+    _, python, venv, user, env = installed
+    script = ("import fluid_ocp, sys\n"
+              "spec = fluid_ocp.load_problem('transfer-circle').with_overrides("
+              "{'solver.intervals': 12, 'solver.starts': 1})\n"
+              "out = fluid_ocp.solve(spec)\n"
+              "out.save('saved')\n"
+              "back = fluid_ocp.load('saved')\n"
+              "assert back.solution.objective == out.solution.objective\n"
+              "assert (back.solution.state('x') == out.solution.x[:, 0]).all()\n"
+              "print(fluid_ocp.__file__)\n")
+    run = _run([str(python), "-c", script], cwd=user, env=env)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert Path(run.stdout.strip()).resolve().is_relative_to(venv.resolve())
 
 
 def test_the_venv_uses_the_dependencies_of_the_interpreter_running_the_suite(installed):

@@ -63,7 +63,8 @@ def _parser() -> argparse.ArgumentParser:
                            description="Solve NAME for each Gamma of START:STOP:COUNT (or each point "
                            "of a --grid); each point keeps the best of its own multistart and of "
                            "continuation from each neighbour, rounds repeated until no point "
-                           "improves; writes sweep.csv, one folder per point and sweep.png.")
+                           "improves; writes sweep.csv, sweep.nc (the sweep as one dataset, with "
+                           "the extra [data]), one folder per point and sweep.png.")
     _problem_args(sweep, gamma=False)
     sweep.add_argument("--gamma", metavar="START:STOP:COUNT",
                        help="Gamma values, e.g. -1:1:21 (contains 0 exactly)")

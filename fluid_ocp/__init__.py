@@ -10,6 +10,7 @@ The names a script or a notebook starts from, all of :mod:`fluid_ocp.problems`::
     out.save("results/mine")                             # the files `ocp solve --no-plots` writes
     again = fluid_ocp.load("results/mine")               # the Outcome back, its Solution named
     again.solution.state("x")
+    ds = fluid_ocp.load_sweep("results/transfer-circle-sweep")   # xarray.Dataset (extra [data])
 
 The engine is :mod:`fluid_ocp.ocp`, the model :mod:`fluid_ocp.models`, the command line
 :mod:`fluid_ocp.cli`. Each name here is imported on first use, so ``import fluid_ocp.ocp`` loads
@@ -18,11 +19,11 @@ nothing else.
 from __future__ import annotations
 
 __all__ = ["Outcome", "ProblemError", "__version__", "from_dict", "load", "load_problem",
-           "names", "solve"]
+           "load_sweep", "names", "solve"]
 
 
 def __getattr__(name: str):
-    if name == "load":
+    if name in ("load", "load_sweep"):
         from fluid_ocp.problems import results
 
         return getattr(results, name)

@@ -1,8 +1,12 @@
-"""Results as data: a saved result folder back as an :class:`~problems.solve.Outcome`.
+"""Results as data: a saved result folder back as an :class:`~problems.solve.Outcome`, and a
+sweep as one dataset.
 
 :func:`load` reads a result folder (what ``ocp solve`` or ``Outcome.save`` wrote) into an
 Outcome whose :class:`~ocp.solution.Solution` has the model's state and control names, so
 ``out.solution.state("x")`` and ``out.solution.control("Omega")`` work as on a fresh solve.
+:func:`sweep_dataset` turns a sweep's table and its points' tables into one
+``xarray.Dataset`` (written by ``ocp sweep`` as sweep.nc), :func:`load_sweep` reads it back.
+xarray is the optional extra ``[data]``; without it only the dataset is missing.
 """
 from __future__ import annotations
 
@@ -20,6 +24,14 @@ from .spec import ProblemError, validate
 from .store import SavedFileError, load_result, read_csv
 from .tables import (CONTROL_COLUMNS, COSTATE_COLUMNS, TRAJECTORY_COLUMNS, TRAJECTORY_SAMPLES,
                      result_tables)
+
+#: Points of the common normalised time grid tau = t / T of a sweep's dataset
+SWEEP_SAMPLES = 201
+#: The trajectories a sweep's dataset holds on that grid (states, then controls)
+SWEEP_TRAJECTORIES = ("x", "y", "alpha", "s", "sdot", "Omega")
+DATASET = "sweep.nc"
+EXTRA = "python -m pip install \"fluid-ocp[data]\" (or -e \".[data]\" in a checkout)"
+
 
 def load(folder) -> "Outcome":  # noqa: F821  (problems.solve.Outcome)
     """A saved result folder as an :class:`~problems.solve.Outcome`.
@@ -45,15 +57,15 @@ def load(folder) -> "Outcome":  # noqa: F821  (problems.solve.Outcome)
     Raises
     ------
     SavedFileError
-        A missing, truncated or unreadable file, or a sweep folder (load one of its points);
-        the message names the file.
+        A missing, truncated or unreadable file, or a sweep folder (load one of its points, or
+        the whole sweep with :func:`load_sweep`); the message names the file.
     """
     from .solve import Outcome
 
     folder = Path(folder)
     if (folder / "sweep.csv").is_file() and not (folder / "solution.json").is_file():
         raise SavedFileError(f"{folder}: a sweep folder, not a result folder; load one of its "
-                             "points (a folder NNN_...)")
+                             "points (a folder NNN_...) or the whole sweep with load_sweep")
     if not folder.is_dir():
         raise SavedFileError(f"{folder}: no such result folder")
     record, traj, ctrl = load_result(folder, finite=False)      # a failed solve may hold NaN
@@ -127,3 +139,148 @@ def saved_solution(record: dict, traj: dict, ctrl: dict, costates: dict | None =
         history=list(record.get("refinement") or []), multistart=record.get("multistart"),
         message=record.get("message") or "", attempts=list(record.get("attempts") or []),
         dense=dense, state_names=tuple(state_names), control_names=tuple(control_names))
+
+
+# -- a sweep as one dataset -----------------------------------------------------------------
+def _xarray():
+    """xarray, or one line saying how to get it (the extra [data])."""
+    try:
+        import xarray
+    except ImportError:
+        raise ImportError(f"a sweep's dataset needs xarray, the extra [data]: {EXTRA}") from None
+    return xarray
+
+
+def resample(traj: dict, ctrl: dict, samples: int = SWEEP_SAMPLES) -> dict[str, np.ndarray]:
+    """A result's trajectories on the normalised time grid tau = t / T (``samples`` points of
+    [0, 1]): ``t`` and the states (linear between the saved samples) and the controls (held
+    per interval, the value of the interval a time falls in; the last of them at tau = 1)."""
+    tau = np.linspace(0.0, 1.0, samples)
+    T = float(ctrl["t_end"][-1])
+    times = tau * T
+    out = {"t": times}
+    for key in SWEEP_TRAJECTORIES[:4]:
+        out[key] = np.interp(times, traj["t"], traj[key])
+    k = np.clip(np.searchsorted(ctrl["t_start"], times, side="right") - 1, 0, len(ctrl["t_start"]) - 1)
+    for key in SWEEP_TRAJECTORIES[4:]:
+        out[key] = np.asarray(ctrl[key], float)[k]
+    return out
+
+
+#: The per-point variables of a sweep's dataset: column of sweep.csv -> kind
+_FLOATS = ("objective", "final_time", "solve_seconds", "max_defect", "spread")
+_INTEGERS = ("iterations", "round", "tries")
+_TEXTS = ("status", "source")
+_FLAGS = ("success", "disagree")
+
+
+def sweep_dataset(rows: list[dict], axes: list[tuple[str, str, list[float]]], tables: list,
+                  attrs: dict | None = None, samples: int = SWEEP_SAMPLES):
+    """One ``xarray.Dataset`` of a sweep: the table and the trajectories of every point.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows of sweep.csv, in grid order (:func:`problems.sweep.run_sweep`).
+    axes : list of (name, key, values)
+        Per swept key (the product grid): its column in sweep.csv (``gamma``, ``target.x``),
+        the problem key (``parameters.Gamma``) and its values.
+    tables : list
+        Per row, ``(point folder name, trajectory columns, control columns)`` of its best solve,
+        or None for a point that could not be built.
+    attrs : dict, optional
+        More attributes (the problem's name, kind, ...).
+    samples : int
+        Points of the normalised time grid.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dimensions: one per swept key, named by its column of sweep.csv, with the values as
+        coordinates (the key in their attribute ``key``), and ``tau`` (t / T on [0, 1]). Per point:
+        objective, final_time, solve_seconds, max_defect, spread, ``objective_SOURCE`` for every
+        source (NaN: none); iterations, round, tries (-1: none); status, source, folder (the
+        point's result folder, "" when there is none) and, if a point could not be built,
+        error; success, disagree. Per point and tau: t
+        and the trajectories x, y, alpha, s, sdot, Omega (NaN for a point without a solve).
+
+    Raises
+    ------
+    ImportError
+        Without xarray (one line naming the extra [data]).
+    """
+    xr = _xarray()
+    dims = [name for name, _, _ in axes]
+    shape = tuple(len(v) for _, _, v in axes)
+    if len(rows) != int(np.prod(shape)):
+        raise ValueError(f"sweep_dataset: {len(rows)} rows for a grid of {int(np.prod(shape))} points")
+    sources = sorted({k for r in rows for k in r if k.startswith("objective_")})
+
+    def grid(values, dtype):
+        return np.asarray(values, dtype=dtype).reshape(shape)
+
+    data = {}
+    for key in (*_FLOATS, *sources):
+        data[key] = (dims, grid([_number(r.get(key)) for r in rows], float))
+    for key in _INTEGERS:
+        data[key] = (dims, grid([-1 if r.get(key) is None else int(r[key]) for r in rows], np.int32))
+    for key in _TEXTS:
+        data[key] = (dims, grid([str(r.get(key) or "") for r in rows], object))
+    for key in _FLAGS:
+        data[key] = (dims, grid([bool(r.get(key)) for r in rows], bool))
+    data["folder"] = (dims, grid([t[0] if t else "" for t in tables], object))
+    if any(r.get("error") for r in rows):         # why a point could not be built
+        data["error"] = (dims, grid([str(r.get("error") or "") for r in rows], object))
+    empty = {key: np.full(samples, np.nan) for key in ("t", *SWEEP_TRAJECTORIES)}
+    curves = [resample(t[1], t[2], samples) if t else empty for t in tables]
+    for key in ("t", *SWEEP_TRAJECTORIES):
+        data[key] = ([*dims, "tau"], np.stack([c[key] for c in curves]).reshape(*shape, samples))
+    coords = {name: np.asarray(v, float) for name, _, v in axes}
+    coords["tau"] = np.linspace(0.0, 1.0, samples)
+    ds = xr.Dataset(data, coords=coords)
+    for name, key, _ in axes:
+        ds[name].attrs["key"] = key
+    ds["tau"].attrs["description"] = "normalised time t / T"
+    for key in _INTEGERS:
+        ds[key].attrs["missing"] = -1
+    ds["folder"].attrs["description"] = "the point's result folder in the sweep folder"
+    # netCDF 3 attributes are numbers or text: the lists as comma-separated text
+    ds.attrs.update({"title": "fluid-ocp sweep", "keys": ",".join(key for _, key, _ in axes),
+                     "sources": ",".join(s.removeprefix("objective_") for s in sources),
+                     **(attrs or {})})
+    return ds
+
+
+def dataset_bytes(ds) -> bytes:
+    """A dataset as netCDF 3 bytes (SciPy's writer: no C library needed)."""
+    return ds.to_netcdf(None, engine="scipy")
+
+
+def load_sweep(folder):
+    """A sweep's dataset (sweep.nc, see :func:`sweep_dataset`) as an ``xarray.Dataset``.
+
+    Parameters
+    ----------
+    folder : str or Path
+        The sweep folder ``ocp sweep`` wrote (or its sweep.nc).
+
+    Raises
+    ------
+    ImportError
+        Without xarray: one line naming the extra ``[data]``.
+    SavedFileError
+        No sweep.nc (a sweep written without xarray installed, or before it existed), or one
+        that cannot be read; the message names the file.
+    """
+    xr = _xarray()
+    path = Path(folder)
+    path = path if path.suffix == ".nc" else path / DATASET
+    if not path.is_file():
+        raise SavedFileError(f"{path}: no sweep dataset (ocp sweep writes it when xarray, the "
+                             f"extra [data], is installed: {EXTRA}; then ocp sweep --resume)")
+    try:
+        with xr.open_dataset(path, engine="scipy") as ds:
+            return ds.load()
+    except (OSError, ValueError, TypeError) as exc:     # xarray's reasons run over lines
+        reason = (str(exc).strip().splitlines() or [""])[0]
+        raise SavedFileError(f"{path}: unreadable ({type(exc).__name__}: {reason})") from None

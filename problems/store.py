@@ -2,7 +2,9 @@
 the layout is in results/README.md), written atomically and read back checked.
 
 A result folder is assembled under a temporary name beside its destination and renamed into
-place at the end, so an interrupted run leaves either a complete folder or none.
+place at the end, so an interrupted run leaves either a complete folder or none. A sweep's
+solves (its tries) are one file each (:func:`write_try`, the record and the tables in one JSON
+file, written atomically too); each point's best is published from its try as a result folder.
 
 Every folder the project writes carries a marker file, :data:`MARKER`, whose text is the kind
 of folder ("result", "sweep", "compare", ...). An existing destination is replaced only when
@@ -46,17 +48,23 @@ def _ipopt_version() -> str:
 
 
 def write_text_atomic(path: Path, text: str):
-    """Write a file under a temporary name in the same folder, then rename it into place; an
-    OSError (a full disk) is a :class:`WriteError` and leaves the file as it was."""
+    """Write a file under a temporary name in the same folder (``.NAME.PID.XXXXXXXX.tmp``), then
+    rename it into place; an OSError (a full disk) is a :class:`WriteError` and leaves the file
+    as it was."""
+    write_bytes_atomic(path, text.encode("utf-8"))
+
+
+def write_bytes_atomic(path: Path, data: bytes):
+    """:func:`write_text_atomic` for bytes (e.g. a sweep's netCDF dataset)."""
     path = Path(path)
     try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp")
     except OSError as exc:
         raise WriteError(path, exc, "the file was left as it was") from None
     try:
         os.fchmod(fd, 0o666 & ~umask())      # mkstemp makes 0600
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
@@ -233,8 +241,10 @@ def _alive(pid: int) -> bool:
 
 
 #: The temporaries a run leaves beside a folder NAME: .NAME.PID.XXXX.partial (being written)
-#: and .NAME.old-PID-XXXX (the folder it replaces, being removed)
-TEMPORARY = re.compile(r"\.(?P<name>.+)\.(?:(?P<pid>\d+)\.[^.]+\.partial|old-(?P<old>\d+)(?:-[0-9a-f]+)?)")
+#: and .NAME.old-PID-XXXX (the folder it replaces, being removed); beside a file NAME,
+#: .NAME.PID.XXXX.tmp (:func:`write_text_atomic`)
+TEMPORARY = re.compile(r"\.(?P<name>.+)\.(?:(?P<pid>\d+)\.[^.]+\.partial|old-(?P<old>\d+)(?:-[0-9a-f]+)?"
+                       r"|(?P<file>\d+)\.[^.]+\.tmp)")
 
 
 def remove_stale(dest: Path) -> None:
@@ -243,9 +253,13 @@ def remove_stale(dest: Path) -> None:
     remove_dead_temporaries(dest.parent, dest.name)
 
 
-def remove_dead_temporaries(folder: Path, name: str | None = None) -> None:
+def remove_dead_temporaries(folder: Path, name: str | None = None, files: bool = False) -> None:
     """Remove the temporaries in ``folder`` (of the folder ``name`` only, if given) whose process
-    is gone; those of a live process, and anything without the project's marker, are kept."""
+    is gone; those of a live process, and any folder without the project's marker, are kept.
+
+    ``files``: also the temporary files of :func:`write_text_atomic` (only in a folder the
+    project holds, e.g. a sweep's ``tries/POINT/``: a file carries no marker).
+    """
     folder = Path(folder)
     if not folder.is_dir():
         return
@@ -253,9 +267,14 @@ def remove_dead_temporaries(folder: Path, name: str | None = None) -> None:
         match = TEMPORARY.fullmatch(path.name)
         if not match or (name is not None and match["name"] != name):
             continue
-        pid = int(match["pid"] or match["old"])
-        if (path.is_dir() and not path.is_symlink() and pid != os.getpid() and not _alive(pid)
-                and marker_kind(path) is not None):
+        pid = int(match["pid"] or match["old"] or match["file"])
+        if pid == os.getpid() or _alive(pid) or path.is_symlink():
+            continue
+        if match["file"]:
+            if files and path.is_file():
+                with contextlib.suppress(FileNotFoundError):
+                    path.unlink()
+        elif path.is_dir() and marker_kind(path) is not None:
             shutil.rmtree(path, ignore_errors=True)
 
 
@@ -330,14 +349,23 @@ def load_result(folder: Path, finite: bool = True) -> tuple[dict, dict, dict]:
     """
     folder = Path(folder)
     solution = read_json(folder / "solution.json")
-    for key in ("final_time", "parameters", "curve", "level_set", "success"):
-        if key not in solution:
-            raise SavedFileError(f"{folder / 'solution.json'}: missing key {key!r}")
     traj = read_csv(folder / "trajectory.csv", TRAJECTORY_COLUMNS, finite)
     ctrl = read_csv(folder / "controls.csv", CONTROL_COLUMNS, finite)
+    _check_result(solution, traj, ctrl, finite, folder / "solution.json",
+                  folder / "trajectory.csv", folder / "controls.csv")
+    return solution, traj, ctrl
+
+
+def _check_result(solution: dict, traj: dict, ctrl: dict, finite: bool, *files: Path) -> None:
+    """The checks of :func:`load_result` across a record and its tables; ``files``: the
+    (record, trajectory, controls) file each error names."""
+    record_file, traj_file, ctrl_file = files
+    for key in ("final_time", "parameters", "curve", "level_set", "success"):
+        if key not in solution:
+            raise SavedFileError(f"{record_file}: missing key {key!r}")
     n = len(ctrl["t_start"])
     if len(traj["t"]) != TRAJECTORY_SAMPLES * n + 1:
-        raise SavedFileError(f"{folder / 'trajectory.csv'}: {len(traj['t'])} rows, expected "
+        raise SavedFileError(f"{traj_file}: {len(traj['t'])} rows, expected "
                              f"{TRAJECTORY_SAMPLES * n + 1} for the {n} rows of controls.csv")
     if finite:
         tf = solution["final_time"]
@@ -345,9 +373,8 @@ def load_result(folder: Path, finite: bool = True) -> tuple[dict, dict, dict]:
         if not (isinstance(tf, (int, float)) and np.all(np.diff(edges) >= 0)
                 and ctrl["t_start"][0] == 0 and np.array_equal(ctrl["t_start"][1:], ctrl["t_end"][:-1])
                 and np.isclose(edges[-1], tf, rtol=1e-9, atol=1e-12)):
-            raise SavedFileError(f"{folder / 'controls.csv'}: the intervals do not run contiguously "
+            raise SavedFileError(f"{ctrl_file}: the intervals do not run contiguously "
                                  f"from 0 to the final time {tf} of solution.json")
-    return solution, traj, ctrl
 
 
 def write_outcome(folder: Path, outcome, draw=None) -> dict:
@@ -370,6 +397,97 @@ def write_outcome(folder: Path, outcome, draw=None) -> dict:
     return record
 
 
+TABLE_FILES = (("trajectory", TRAJECTORY_COLUMNS), ("controls", CONTROL_COLUMNS),
+               ("costates", COSTATE_COLUMNS))
+
+
+def _tables_of(outcome) -> dict:
+    """{name: Table} of an outcome's tables (costates only when it has them)."""
+    tables = {"trajectory": outcome.trajectory, "controls": outcome.controls,
+              "costates": outcome.costates}
+    return {name: table for name, table in tables.items() if table is not None}
+
+
+def write_try(path: Path, outcome) -> dict:
+    """One solve of a sweep as one file: ``{"record": what solution.json holds, "tables":
+    {"trajectory": {"columns": [...], "rows": [[...], ...]}, "controls": ..., "costates": ...}}``
+    (compact JSON, numbers exact, non-finite ones null), written atomically; returns the record.
+
+    :func:`publish` makes a result folder of it, byte for byte what :func:`write_outcome` writes.
+    """
+    path = Path(path)
+    record = {**outcome.record, "versions": versions()}
+    tables = {name: {"columns": list(t.columns), "rows": t.rows}
+              for name, t in _tables_of(outcome).items()}
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise WriteError(path, exc) from None
+    write_text_atomic(path, json.dumps(jsonable({"record": record, "tables": tables}),
+                                       separators=(",", ":")) + "\n")
+    return record
+
+
+def _read_try(path: Path) -> tuple[dict, dict[str, tuple[list, np.ndarray]]]:
+    """(record, {table name: (columns, rows)}) of a try file, its shape checked."""
+    data = read_json(path)
+    record, tables = data.get("record"), data.get("tables")
+    if not isinstance(record, dict) or not isinstance(tables, dict):
+        raise SavedFileError(f"{path}: not a sweep's try (no record and tables)")
+    out = {}
+    for name, columns in TABLE_FILES:
+        table = tables.get(name)
+        if table is None and name == "costates":
+            continue
+        try:
+            header, rows = list(table["columns"]), np.array(table["rows"], dtype=float, ndmin=2)
+        except (TypeError, KeyError, ValueError) as exc:
+            raise SavedFileError(f"{path}: table {name!r} unreadable ({type(exc).__name__}: {exc})") from None
+        missing = [c for c in columns if c not in header]
+        if missing:
+            raise SavedFileError(f"{path}: table {name!r}: missing column {missing[0]!r}")
+        if rows.shape[0] == 0 or rows.shape[1] != len(header):
+            raise SavedFileError(f"{path}: table {name!r}: expected rows of {len(header)} numbers, "
+                                 f"got shape {rows.shape}")
+        out[name] = (header, rows)
+    return record, out
+
+
+def load_try(path: Path, finite: bool = True) -> tuple[dict, dict, dict]:
+    """(record, trajectory columns, control columns) of a try file, checked as
+    :func:`load_result` checks a result folder; :class:`SavedFileError` naming the file."""
+    path = Path(path)
+    record, tables = _read_try(path)
+    traj, ctrl = ({c: rows[:, i] for i, c in enumerate(header)}
+                  for header, rows in (tables["trajectory"], tables["controls"]))
+    if finite:
+        for name in ("trajectory", "controls"):
+            header, rows = tables[name]
+            if not np.all(np.isfinite(rows)):
+                row, col = np.argwhere(~np.isfinite(rows))[0]
+                raise SavedFileError(f"{path}: table {name!r}, row {row + 1}, column "
+                                     f"{header[col]!r}: not a finite number ({rows[row, col]})")
+    _check_result(record, traj, ctrl, finite, path, path, path)
+    return record, traj, ctrl
+
+
+def publish(source: Path, dest: Path) -> None:
+    """Make ``dest`` the result folder of the try file ``source`` (as :func:`write_outcome` would
+    have written it); untouched if it already is, complete."""
+    record, tables = _read_try(source)
+    text = json.dumps(record, indent=1) + "\n"        # the record is JSON already: as written
+    try:
+        if (dest / "solution.json").read_text(encoding="utf-8") == text:
+            load_result(dest)                  # and its other files are intact too
+            return
+    except (OSError, UnicodeDecodeError, SavedFileError):
+        pass
+    with staged_folder(dest) as tmp:
+        write_text_atomic(tmp / "solution.json", text)
+        for name, (header, rows) in tables.items():
+            write_text_atomic(tmp / f"{name}.csv", csv_text(header, rows))
+
+
 def verify_folder(folder: Path) -> dict:
     """Re-simulate a saved result in the full model (:func:`problems.recheck.recheck`).
 
@@ -384,13 +502,16 @@ def verify_folder(folder: Path) -> dict:
 
 
 def saved_guess(folder: Path):
-    """A warm start rebuilt from a saved result (:func:`problems.recheck.saved_guess`)."""
+    """A warm start rebuilt from a saved result folder, or from a sweep's try file
+    (:func:`problems.recheck.saved_guess`)."""
     from .recheck import saved_guess as guess
 
+    folder = Path(folder)
+    tried = folder.is_file()
     try:
-        return guess(*load_result(folder))
+        return guess(*(load_try(folder) if tried else load_result(folder)))
     except RecordError as exc:
-        raise SavedFileError(f"{faulty_file(folder, exc)}: {exc}") from None
+        raise SavedFileError(f"{folder if tried else faulty_file(folder, exc)}: {exc}") from None
 
 
 def faulty_file(folder: Path, exc) -> Path:
@@ -402,7 +523,7 @@ def faulty_file(folder: Path, exc) -> Path:
 def held_folder(dest: Path, kind: str):
     """A context: the folder ``dest`` of ``kind`` created (checked, marked), its file lock
     :data:`LOCK` held until the end, and the temporaries of dead runs in it (and one level
-    below, e.g. a sweep's ``tries/POINT/``) removed.
+    below, e.g. a sweep's ``tries/POINT/``, files included) removed.
 
     A second process that asks for the same folder meanwhile gets :class:`OutputError` at once:
     two writers never share a folder (a sweep resumed while it still runs is refused).
@@ -423,29 +544,16 @@ def held_folder(dest: Path, kind: str):
     try:
         mark(dest, kind)
         for folder in [dest, *(p for p in dest.glob("*/*") if p.is_dir() and not p.is_symlink())]:
-            remove_dead_temporaries(folder)
+            remove_dead_temporaries(folder, files=True)
         yield dest
     finally:
         lock.release()
 
 
-def copy_result(source: Path, dest: Path) -> None:
-    """Make ``dest`` a copy of the result folder ``source`` (untouched if it already is one)."""
-    try:
-        if (dest / "solution.json").read_bytes() == (source / "solution.json").read_bytes():
-            load_result(dest)                  # and its other files are intact too
-            return
-    except (OSError, SavedFileError):
-        pass
-    with staged_folder(dest) as tmp:
-        for f in sorted(source.iterdir()):
-            if f.is_file():
-                shutil.copy2(f, tmp / f.name)
-
-
 class FolderStore:
-    """The store a sweep (:mod:`problems.sweep`) reads and writes through: result folders on a
-    filesystem, one per solve. Stateless, so it pickles to worker processes."""
+    """The store a sweep (:mod:`problems.sweep`) reads and writes through, on a filesystem: each
+    solve (a try) one file, each point's best a result folder published from its try. Stateless,
+    so it pickles to worker processes."""
 
     def check(self, dest: Path, kind: str) -> None:
         """:func:`check_destination`: refuse a destination the project may not write."""
@@ -458,26 +566,35 @@ class FolderStore:
         with held_folder(dest, kind) as folder:
             yield folder
 
+    def write(self, path: Path, outcome) -> dict:
+        """:func:`write_try`: a solve as one file; the record written."""
+        return write_try(path, outcome)
+
+    def load(self, path: Path, finite: bool = True) -> tuple[dict, dict, dict]:
+        """:func:`load_try`: a try's record and tables, checked complete (and finite)."""
+        return load_try(path, finite)
+
+    def guess(self, path: Path):
+        """:func:`saved_guess`: the warm start a try gives."""
+        return saved_guess(path)
+
+    def publish(self, path: Path, folder: Path) -> None:
+        """:func:`publish`: the result folder of a try."""
+        publish(path, folder)
+
     def record(self, folder: Path) -> dict:
         """The solution.json of a result folder (it may be a failed solve's)."""
         return read_json(Path(folder) / "solution.json")
 
-    def load(self, folder: Path) -> tuple[dict, dict, dict]:
-        """:func:`load_result`: record and tables, checked complete and finite."""
-        return load_result(folder)
-
-    def guess(self, folder: Path):
-        """:func:`saved_guess`: the warm start a saved result gives."""
-        return saved_guess(folder)
-
-    def write(self, folder: Path, outcome) -> dict:
-        """:func:`write_outcome` without plots; the record written."""
-        return write_outcome(folder, outcome)
-
-    def copy(self, source: Path, dest: Path) -> None:
-        """:func:`copy_result`."""
-        copy_result(source, dest)
-
     def write_text(self, path: Path, text: str) -> None:
         """:func:`write_text_atomic`."""
         write_text_atomic(path, text)
+
+    def write_bytes(self, path: Path, data: bytes) -> None:
+        """:func:`write_bytes_atomic`."""
+        write_bytes_atomic(path, data)
+
+    def discard(self, path: Path) -> None:
+        """Remove a file the project wrote, if it is there (a dataset that would be stale)."""
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(path)

@@ -9,10 +9,12 @@ improved, and continues every new local optimum in its direction, until nothing 
 processes or a Dask cluster (``scheduler``) run them side by side and the table is the same
 for any of them.
 
-Every solve is its own result folder under ``tries/`` written atomically, each warm start is
-rebuilt from the origin's saved files, and each point folder is a copy of its best try; so a
+Every solve is its own file under ``tries/`` written atomically (the record and tables of a
+result folder in one file, :func:`problems.store.write_try`), each warm start is rebuilt from
+the origin's saved file, and each point folder is the result folder of its best try; so a
 killed sweep keeps what finished and ``resume`` recomputes only missing or failed solves,
-repeating exactly what an uninterrupted sweep would have done. sweep.csv is rewritten after
+repeating exactly what an uninterrupted sweep would have done. sweep.csv and the dataset
+sweep.nc (:func:`problems.results.sweep_dataset`, with the extra [data]) are rewritten after
 every round.
 """
 from __future__ import annotations
@@ -115,8 +117,9 @@ def _row(point: dict, record: dict) -> dict:
 
 
 class Store(Protocol):
-    """What a sweep reads and writes: one result folder per solve (:class:`problems.store.FolderStore`
-    is the one on a filesystem). It must pickle: the solves run in worker processes."""
+    """What a sweep reads and writes: one file per solve (a try) and one result folder per point
+    (:class:`problems.store.FolderStore` is the one on a filesystem). It must pickle: the solves
+    run in worker processes."""
 
     def check(self, dest: Path, kind: str) -> None:
         """Raise :class:`problems.store.OutputError` if ``dest`` may not be written."""
@@ -125,33 +128,39 @@ class Store(Protocol):
         """A context: the folder ``dest`` created (or reused) and held by this process alone
         until it ends (a second writer is refused with :class:`problems.store.OutputError`)."""
 
+    def write(self, path: Path, outcome) -> dict:
+        """Write a solve as the try ``path``; its record."""
+
+    def load(self, path: Path, finite: bool = True) -> tuple[dict, dict, dict]:
+        """A try's record and tables, complete (and finite), else :class:`SavedFileError`."""
+
+    def guess(self, path: Path):
+        """The warm start a try gives (an ``ocp.Guess``)."""
+
+    def publish(self, path: Path, folder: Path) -> None:
+        """Make ``folder`` the result folder of the try ``path``."""
+
     def record(self, folder: Path) -> dict:
-        """A result's record (solution.json), failed or not."""
-
-    def load(self, folder: Path) -> tuple[dict, dict, dict]:
-        """A result's record and tables, complete and finite, else :class:`SavedFileError`."""
-
-    def guess(self, folder: Path):
-        """The warm start a saved result gives (an ``ocp.Guess``)."""
-
-    def write(self, folder: Path, outcome) -> dict:
-        """Write a solve's result folder; its record."""
-
-    def copy(self, source: Path, dest: Path) -> None:
-        """Make ``dest`` a copy of the result ``source``."""
+        """A result folder's record (solution.json), failed or not."""
 
     def write_text(self, path: Path, text: str) -> None:
         """Write a file atomically (sweep.csv)."""
+
+    def write_bytes(self, path: Path, data: bytes) -> None:
+        """Write a file atomically (sweep.nc)."""
+
+    def discard(self, path: Path) -> None:
+        """Remove a file of the sweep if it is there (a dataset that could not be rewritten)."""
 
 
 FOLDERS = FolderStore()
 
 
-def _saved(store: Store, folder: Path, spec) -> dict | None:
-    """The record of a point solved before, if its files are complete, finite and of this very
+def _saved(store: Store, path: Path, spec) -> dict | None:
+    """The record of a try solved before, if its file is complete, finite and of this very
     problem; None (recompute it) otherwise."""
     try:
-        solution, _, _ = store.load(folder)
+        solution, _, _ = store.load(path)
     except SavedFileError:
         return None
     return solution if solution.get("problem") == jsonable(spec.data) else None
@@ -191,22 +200,23 @@ def _axis_label(key: str) -> str:
     return column(key).split(".")[-1]
 
 
-def try_folder(out: Path, task: Task, point: dict) -> Path:
+def try_file(out: Path, task: Task, point: dict) -> Path:
+    """``out/tries/POINT/rRR_SOURCE[_BRANCH].json``: the file of one solve of the sweep."""
     name = f"r{task.round:02d}_{task.source}" + (f"_{task.branch}" if task.branch else "")
-    return Path(out) / "tries" / point_folder(Path(out), task.point, point).name / name
+    return Path(out) / "tries" / point_folder(Path(out), task.point, point).name / f"{name}.json"
 
 
 def run_task(spec, point: dict, task: Task, out, resume: bool, solve_kwargs: dict,
              store: Store = FOLDERS) -> Try:
-    """Solve one task of the sweep into its own folder under ``out/tries``.
+    """Solve one task of the sweep into its own file under ``out/tries``.
 
     A multistart task is a cold solve with the sweep's settings; a continuation task is one
-    warm solve from the origin's best, rebuilt from its saved files (so a resumed sweep starts
+    warm solve from the origin's best, rebuilt from its saved file (so a resumed sweep starts
     from exactly the guess an uninterrupted one used).
     """
     from .solve import solve
 
-    folder = try_folder(out, task, point)
+    folder = try_file(out, task, point)
     saved = _saved(store, folder, spec.with_overrides(point)) if resume else None
     if saved is None or not saved.get("success"):
         kwargs = dict(solve_kwargs)
@@ -233,7 +243,8 @@ def run_sweep(spec, axes, out: Path, jobs: int = 1, chains: int = 1, resume: boo
     (:func:`ocp.search.continuation.track_branches`); the solves of a round run on ``jobs``
     processes or on the Dask ``scheduler``. ``chains`` is accepted for compatibility and no
     longer changes anything: the table is the same for any ``chains``, ``jobs`` or scheduler.
-    Writes sweep.csv (rows in grid order) into ``out`` through ``store``; returns the rows.
+    Writes sweep.csv (rows in grid order) and sweep.nc (the dataset, with the extra [data])
+    into ``out`` through ``store``; returns the rows (a :class:`SweepTable`).
 
     ``progress``: an object with ``start(round, tasks)``, ``step(point, try)`` and ``done()``
     (the command line's display), or None. ``draw(out, rows, column, branches)``: called at
@@ -253,9 +264,12 @@ def run_sweep(spec, axes, out: Path, jobs: int = 1, chains: int = 1, resume: boo
     bar = progress or _Silent()
 
     def save(_round, state: Tracked):
-        """After every round: the point folders hold each point's best; sweep.csv is rewritten."""
+        """After every round: the point folders hold each point's best; sweep.csv and the
+        dataset sweep.nc are rewritten (a missing xarray is said once, at the end)."""
         rows = [_tracked_row(store, out, points[i], i, state) for i in sorted(state.best)]
         write_sweep(out, rows, columns, store)
+        write_dataset(store, out, spec, axes, [(i, points[i]) for i in sorted(state.best)], rows,
+                      state, warn=_round is None)
         return rows
 
     store.check(out, "sweep")
@@ -270,11 +284,54 @@ def run_sweep(spec, axes, out: Path, jobs: int = 1, chains: int = 1, resume: boo
             return pool.map(run_task, args, lambda t: bar.step(points[t.task.point], t))
 
         state = track_branches(range(len(points)), neighbours(axes), run, on_round=save)
-        rows = save(None, state)
+        rows = SweepTable(save(None, state), [column(k) for k, _ in axes])
         if len(axes) == 1 and draw is not None:
             draw(out, rows, column(axes[0][0]), [f"objective_{label}" for label in labels])
     bar.done()
     return rows
+
+
+class SweepTable(list):
+    """The rows of a sweep (one dict per point, in grid order, as in sweep.csv), which a notebook
+    shows as a short table: the swept keys, status, objective, final time, source and spread,
+    the first and last :data:`HTML_ROWS` // 2 points of a longer sweep.
+
+    Attributes
+    ----------
+    keys : list of str
+        The swept keys' columns (``gamma``, ``target.x``).
+    """
+
+    HTML_ROWS = 20
+
+    def __init__(self, rows=(), keys=()):
+        super().__init__(rows)
+        self.keys = list(keys)
+
+    def _repr_html_(self) -> str:
+        from html import escape
+
+        columns = [*self.keys, "status", "objective", "final_time", "source", "spread"]
+
+        def cell(v):
+            if isinstance(v, float):
+                return "" if not np.isfinite(v) else f"{v:.8g}"
+            return "" if v is None else escape(str(v))
+        shown = list(enumerate(self))
+        half = self.HTML_ROWS // 2
+        cut = len(shown) > self.HTML_ROWS
+        if cut:
+            shown = shown[:half] + [None] + shown[-half:]
+        head = "".join(f"<th>{escape(c)}</th>" for c in ["", *columns])
+        body = "".join(
+            f"<tr><td colspan=\"{len(columns) + 1}\">... {len(self) - self.HTML_ROWS} more ...</td></tr>"
+            if item is None else
+            "<tr>" + f"<th>{item[0]}</th>" + "".join(f"<td>{cell(item[1].get(c))}</td>" for c in columns)
+            + "</tr>" for item in shown)
+        solved = sum(bool(r.get("success")) for r in self)
+        caption = f"Sweep: {len(self)} points, {solved} solved"
+        return f"<table><caption style=\"text-align:left\"><b>{caption}</b></caption>" \
+               f"<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 
 
 class _Silent:
@@ -297,12 +354,48 @@ def _tracked_row(store: Store, out: Path, point: dict, i: int, state: Tracked) -
         return {**{column(k): v for k, v in point.items()}, "status": "invalid", "success": False,
                 **dict.fromkeys(OUTCOME_COLUMNS[2:]), "error": best.handle["error"]}
     folder = point_folder(out, i, point)
-    store.copy(Path(best.handle), folder)
+    store.publish(Path(best.handle), folder)
     row = _row(point, store.record(folder))
     row.update(source=best.task.source, round=best.task.round, tries=len(state.tries[i]),
                spread=state.spread(i), disagree=state.disagree(i),
                **{f"objective_{s}": v for s, v in state.by_source(i).items()})
     return row
+
+
+def write_dataset(store: Store, out: Path, spec, axes, points: list[tuple[int, dict]],
+                  rows: list[dict], state: Tracked, warn: bool = False) -> bool:
+    """Write sweep.nc, the sweep as one dataset (:func:`problems.results.sweep_dataset`): the
+    table and each point's best trajectories on a common normalised time grid.
+
+    Without xarray (the extra [data]) nothing is written, a stale sweep.nc is removed and, with
+    ``warn``, a warning says how to get it; a sweep never fails for want of its dataset.
+    Returns whether the dataset was written.
+    """
+    import warnings
+
+    from fluid_ocp.ocp._version import package_version
+
+    from .results import DATASET, dataset_bytes, sweep_dataset
+
+    tables = []
+    for i, point in points:
+        best = state.best[i].handle
+        if isinstance(best, dict):                      # the point could not even be built
+            tables.append(None)
+            continue
+        _, traj, ctrl = store.load(Path(best), finite=False)
+        tables.append((point_folder(out, i, point).name, traj, ctrl))
+    attrs = {"problem": spec.name, "kind": spec.kind, "description": spec.description,
+             "fluid_ocp_version": package_version()}
+    try:
+        ds = sweep_dataset(rows, [(column(k), k, list(v)) for k, v in axes], tables, attrs)
+    except ImportError as exc:
+        store.discard(out / DATASET)
+        if warn:
+            warnings.warn(f"{out / DATASET} not written: {exc}", stacklevel=2)
+        return False
+    store.write_bytes(out / DATASET, dataset_bytes(ds))
+    return True
 
 
 def write_sweep(out: Path, rows: list[dict], columns=SWEEP_COLUMNS, store: Store = FOLDERS):
@@ -314,7 +407,7 @@ def write_sweep(out: Path, rows: list[dict], columns=SWEEP_COLUMNS, store: Store
     store.write_text(out / "sweep.csv", "\n".join(lines) + "\n")
 
 
-def read_sweep(path: Path) -> list[dict]:
+def read_sweep(path: Path) -> SweepTable:
     """The rows of a sweep.csv (:class:`SavedFileError` naming the file if it is not one)."""
     try:
         text = Path(path).read_text(encoding="utf-8").strip().splitlines()
@@ -331,7 +424,7 @@ def read_sweep(path: Path) -> list[dict]:
             rows.append(_sweep_row(header, line))
         except ValueError as exc:
             raise SavedFileError(f"{path}: line {n}: {exc}") from None
-    return rows
+    return SweepTable(rows, axis_columns(header))
 
 
 def _sweep_row(header: list[str], line: str) -> dict:

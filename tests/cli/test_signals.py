@@ -115,4 +115,5 @@ def test_a_sweep_stopped_leaves_no_worker_to_write_its_folder(tmp_path, signum):
     code, seconds, left = stop(run, signum)
     assert left == [] and code == EXIT.get(signum, -signum) and seconds < 5
     time.sleep(1)
-    assert not list(out.glob("tries/*/*/solution.json")) and not list(out.glob("**/.*partial"))
+    assert not list(out.glob("tries/*/*.json")) and not list(out.glob("**/.*partial"))
+    assert not list(out.glob("**/.*.tmp"))

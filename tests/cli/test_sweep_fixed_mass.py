@@ -13,7 +13,8 @@ import pytest
 
 from fluid_ocp.cli.main import main
 from fluid_ocp.problems.recheck import saved_guess, verdict
-from fluid_ocp.problems.store import load_result, verify_folder
+from fluid_ocp.problems.recheck import recheck
+from fluid_ocp.problems.store import load_result, load_try, verify_folder
 from fluid_ocp.problems.status import VERIFY_TOLERANCE
 
 ARGS = ["--gamma", "0.9:1:2", "--intervals", "20", "--starts", "2", "--budget", "0.001", "--quiet"]
@@ -38,12 +39,14 @@ def test_continuation_from_each_neighbour_reaches_the_multistart_optimum(sweep):
 
 def test_every_try_of_the_sweep_passes_the_full_model_check(sweep):
     out, _ = sweep
-    folders = sorted(out.glob("tries/*/*/"))
-    assert len(folders) == 4            # each point: its multistart and one continuation
-    for folder in folders:
-        report = verify_folder(folder)
-        assert verdict(report, VERIFY_TOLERANCE) == [], folder      # what `ocp verify` checks
-        assert report["deviation"] < 1e-5 and report["goal"] < 1e-5, (folder, report)
+    tries = sorted(out.glob("tries/*/*.json"))
+    assert len(tries) == 4            # each point: its multistart and one continuation
+    for path in tries:
+        report = recheck(*load_try(path))                # what `ocp verify` checks
+        assert verdict(report, VERIFY_TOLERANCE) == [], path
+        assert report["deviation"] < 1e-5 and report["goal"] < 1e-5, (path, report)
+    for folder in sorted(out.glob("0*/")):              # and each point, published from its best
+        assert verdict(verify_folder(folder), VERIFY_TOLERANCE) == [], folder
 
 
 def test_the_saved_guess_of_a_fixed_mass_has_its_three_states_and_one_control(sweep):

@@ -28,8 +28,9 @@ def table(folder):
 
 
 def finished(out):
-    """The solves of a sweep that completed (a hidden .partial folder is one being written)."""
-    return [p for p in out.glob("tries/*/*/solution.json") if not p.parent.name.startswith(".")]
+    """The solves of a sweep that completed, one file each (a hidden .tmp file is one being
+    written)."""
+    return [p for p in out.glob("tries/*/*.json") if not p.name.startswith(".")]
 
 
 def sweep_cli(out, *extra):
@@ -63,17 +64,18 @@ def test_resume_after_kill_9_recomputes_only_what_is_missing(reference, tmp_path
         time.sleep(0.05)
     os.kill(run.pid, signal.SIGKILL)
     run.wait()
-    kept = {str(p.parent): p.stat().st_mtime_ns for p in finished(out)}
+    kept = {str(p): p.stat().st_mtime_ns for p in finished(out)}
     total = len(finished(reference))
     assert 1 <= len(kept) < total, "the kill must land mid-sweep"
     resumed = sweep_cli(out, "--resume")
     _, err = resumed.communicate(timeout=600)
     assert resumed.returncode == 0, err
-    # finished solves were kept, not recomputed; no solve is duplicated; no partial folder left
-    assert {str(p.parent): p.stat().st_mtime_ns for p in finished(out) if str(p.parent) in kept} == kept
-    names = lambda root: sorted(str(p.relative_to(root)) for p in root.glob("**/solution.json"))
+    # finished solves were kept, not recomputed; no solve is duplicated; no temporary left
+    assert {str(p): p.stat().st_mtime_ns for p in finished(out) if str(p) in kept} == kept
+    names = lambda root: sorted(str(p.relative_to(root)) for p in [*root.glob("**/solution.json"),
+                                                                   *finished(root)])
     assert names(out) == names(reference)
-    assert not list(out.glob("**/.*partial"))
+    assert not list(out.glob("**/.*partial")) and not list(out.glob("**/.*.tmp"))
     assert table(out) == table(reference)
 
 
@@ -107,7 +109,7 @@ def test_resume_after_ctrl_c_gives_the_uninterrupted_table(reference, tmp_path):
     _, err = run.communicate(timeout=5)
     assert run.returncode == 130, err
     assert 1 <= len(finished(out)) < len(finished(reference)), "Ctrl-C must land mid-sweep"
-    assert not list(out.glob("**/.*partial"))
+    assert not list(out.glob("**/.*partial")) and not list(out.glob("**/.*.tmp"))
     resumed = sweep_cli(out, "--resume")
     _, err = resumed.communicate(timeout=600)
     assert resumed.returncode == 0, err
@@ -115,22 +117,29 @@ def test_resume_after_ctrl_c_gives_the_uninterrupted_table(reference, tmp_path):
 
 
 def test_resume_recomputes_a_point_whose_saved_files_are_bad(reference, tmp_path):
-    """A NaN in a saved point's controls.csv (its folder and its tries): that point is solved
-    again and copied again, the table unchanged."""
+    """A NaN in a saved point's controls (its folder's controls.csv and its tries' controls
+    table): that point is solved again and published again, the table unchanged."""
+    import json
     import shutil
 
     out = tmp_path / "tampered"
     shutil.copytree(reference, out)
     point = sorted(p.parent for p in out.glob("0*/controls.csv"))[1]
-    tampered = [point / "controls.csv", *out.glob(f"tries/{point.name}/*/controls.csv")]
-    for controls in tampered:
-        lines = controls.read_text().splitlines()
-        lines[2] = ",".join(lines[2].split(",")[:3] + ["nan"])
-        controls.write_text("\n".join(lines) + "\n")
+    controls = point / "controls.csv"
+    lines = controls.read_text().splitlines()
+    lines[2] = ",".join(lines[2].split(",")[:3] + ["nan"])
+    controls.write_text("\n".join(lines) + "\n")
+    tries = sorted(out.glob(f"tries/{point.name}/*.json"))
+    for path in tries:                     # a try's null is a non-finite number (NaN)
+        data = json.loads(path.read_text())
+        data["tables"]["controls"]["rows"][1][3] = None
+        path.write_text(json.dumps(data))
     resumed = sweep_cli(out, "--resume")
     _, err = resumed.communicate(timeout=600)
     assert resumed.returncode == 0, err
-    assert len(tampered) >= 2 and not any("nan" in c.read_text() for c in tampered)
+    assert len(tries) >= 2 and "nan" not in controls.read_text()
+    assert all(None not in row for path in tries
+               for row in json.loads(path.read_text())["tables"]["controls"]["rows"])
     assert table(out) == table(reference)
 
 

@@ -140,6 +140,8 @@ def test_loading_what_is_not_a_result_folder_names_it_in_one_line(tmp_path, what
         fluid_ocp.load(folder)
     message = str(info.value)
     assert message.startswith(str(folder)) and "\n" not in message
+    if what == "sweep":
+        assert "load_sweep" in message
 
 
 # -- one N, reprs --------------------------------------------------------------------------

@@ -1,8 +1,9 @@
 """Plots of saved results. Each ``plot_*`` function builds and returns a
 ``matplotlib.figure.Figure`` and writes nothing; the command line saves them (PNG at 300 dpi
 and PDF, :func:`cli.style.save`) through :func:`save_result_plots` and :func:`replot`.
-Only drawing: every number comes from the files. Style and sizes are cli.style's; captions are
-in results/README.md."""
+Only drawing: every number comes from the files, or from an Outcome's record and tables
+(``result_figures(out.record, out.trajectory, out.controls, out.costates)``: a Table reads like
+the dict of columns). Style and sizes are cli.style's; captions are in results/README.md."""
 from __future__ import annotations
 
 import math

@@ -49,6 +49,11 @@ class Table:
         except ValueError:
             raise KeyError(f"table: no column {name!r} (columns: {', '.join(self.columns)})") from None
 
+    def __contains__(self, name) -> bool:
+        """``"H" in table``: the table has that column (so a Table reads like the dict of columns
+        the plot functions of ``fluid_ocp.cli.plots`` take)."""
+        return name in self.columns
+
     def select(self, *names: str) -> np.ndarray:
         """The named columns side by side, shape (n, len(names))."""
         return np.column_stack([self[n] for n in names])

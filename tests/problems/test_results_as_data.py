@@ -129,6 +129,23 @@ def test_a_failed_solve_saves_and_loads_with_its_status(tmp_path):
     np.testing.assert_allclose(back.solution.u, failed.solution.u, rtol=0, atol=1e-12)
 
 
+def test_the_plot_functions_take_an_outcome_and_return_figures_writing_nothing(loaded, tmp_path, monkeypatch):
+    from matplotlib.figure import Figure
+
+    from fluid_ocp.cli.plots import result_figures
+
+    folder, back = loaded
+    monkeypatch.chdir(tmp_path)
+    before = sorted(p.name for p in folder.iterdir())
+    figures = result_figures(back.record, back.trajectory, back.controls, back.costates)
+    assert sorted(figures) == ["path", "time"] and all(isinstance(f, Figure) for f in figures.values())
+    path_axes = figures["path"].axes[0]
+    x, y = path_axes.lines[0].get_data()                  # the body's path: the saved samples
+    np.testing.assert_array_equal(x, back.trajectory["x"])
+    assert len(figures["time"].axes) == 6 + 2             # 3 x 2 panels, 2 switching-function twins
+    assert list(tmp_path.iterdir()) == [] and sorted(p.name for p in folder.iterdir()) == before
+
+
 @pytest.mark.parametrize("what", ["missing", "empty", "sweep"])
 def test_loading_what_is_not_a_result_folder_names_it_in_one_line(tmp_path, what):
     folder = tmp_path / what

@@ -63,7 +63,8 @@ def _parser() -> argparse.ArgumentParser:
                            description="Solve NAME for each Gamma of START:STOP:COUNT (or each point "
                            "of a --grid); each point keeps the best of its own multistart and of "
                            "continuation from each neighbour, rounds repeated until no point "
-                           "improves; writes sweep.csv, one folder per point and sweep.png.")
+                           "improves; writes sweep.csv, sweep.nc (the sweep as one dataset, with "
+                           "the extra [data]), one folder per point and sweep.png.")
     _problem_args(sweep, gamma=False)
     sweep.add_argument("--gamma", metavar="START:STOP:COUNT",
                        help="Gamma values, e.g. -1:1:21 (contains 0 exactly)")
@@ -143,7 +144,7 @@ def cmd_list(args) -> int:
 
 def cmd_solve(args) -> int:
     from fluid_ocp.problems.solve import solve
-    from fluid_ocp.problems.store import check_destination, write_outcome
+    from fluid_ocp.problems.store import check_destination
 
     spec = load_spec(args)
     check_flags(spec, args)
@@ -157,7 +158,7 @@ def cmd_solve(args) -> int:
     with Progress(f"{spec.name} starts", runs, quiet=args.quiet, unit="run") as bar:
         result = solve(spec, progress=bar, **_solve_kwargs(args), budget=args.budget, jobs=args.jobs)
         bar.phase("write" + (" and plot" if args.plots else ""), 1)
-        write_outcome(out, result, draw=_plotter() if args.plots else None)
+        result.save(out, draw=_plotter() if args.plots else None)      # Outcome.save
         bar(1, 1)
     r = result.record
     status = r["status"] if r["success"] else f"{r['status']} ({r.get('message') or r.get('return_status')})"

@@ -21,7 +21,7 @@ from fluid_ocp.ocp.guess import Guess, from_solution
 from fluid_ocp.ocp.search.multistart import multistart
 from fluid_ocp.ocp.search.grid import ScreenGrid
 from fluid_ocp.ocp.search.strategy import Search, search
-from fluid_ocp.ocp.solution import format_summary, starts_text, status_text
+from fluid_ocp.ocp.solution import format_html, format_summary, starts_text, status_text
 from fluid_ocp.ocp.transcriptions.base import compile_setting
 
 from .build import Built, build, gait_builders, start_sequence
@@ -31,9 +31,8 @@ from .seeds import start_guesses
 from .starts import gait_periods
 from .spec import ProblemError, ProblemSpec
 from .status import SUCCESS, honest_status
-from .tables import ResultTables, Table, result_tables
+from .tables import TRAJECTORY_SAMPLES, ResultTables, Table, result_tables
 
-TRAJECTORY_SAMPLES = 8   # dense samples per interval in trajectory.csv
 BOX_PASSES = 3           # at most this many re-solves to keep a hold in its box (_keep_in_box)
 GAIT_RESOLUTION = 4        # screening intervals per period of the best gait
 MAX_SCREEN_INTERVALS = 200
@@ -61,7 +60,9 @@ class Outcome:
         trajectory, controls, costates as named tables (``problems.tables``).
 
     ``print(outcome)`` (or :meth:`summary`) gives a few lines: status, objective, T,
-    iterations, solve time, both verifications and the starts.
+    iterations, solve time, both verifications and the starts; a notebook shows them as a
+    table. :meth:`save` writes the result folder ``ocp solve`` writes, and
+    :func:`problems.results.load` (``fluid_ocp.load``) reads one back into an Outcome.
     """
 
     built: Built
@@ -81,24 +82,80 @@ class Outcome:
     def costates(self) -> Table | None:
         return self.tables.costates
 
-    def summary(self) -> str:
-        """Status, objective, T, iterations, time, verification and starts (no arrays)."""
+    def save(self, folder, draw=None) -> dict:
+        """Write the result folder of this solve: solution.json, trajectory.csv, controls.csv,
+        costates.csv, what ``ocp solve --no-plots`` writes, through the same function
+        (:func:`problems.store.write_outcome`: assembled aside and renamed into place whole).
+
+        Parameters
+        ----------
+        folder : str or Path
+            A new or empty folder, or a result folder written by fluid-ocp (it is replaced).
+        draw : callable, optional
+            ``draw(folder, record, trajectory, controls)`` draws plots into the folder before
+            it is put in place; ``ocp solve`` passes ``fluid_ocp.cli.plots.save_result_plots``
+            (``ocp plot FOLDER`` draws them later).
+
+        Returns
+        -------
+        dict
+            The record written (solution.json, with ``versions``).
+
+        Raises
+        ------
+        problems.store.OutputError
+            ``folder`` holds files fluid-ocp did not write (nothing is touched).
+        problems.store.WriteError
+            The folder could not be written (e.g. a full disk); what was there is intact.
+        """
+        from pathlib import Path
+
+        from .store import write_outcome
+
+        return write_outcome(Path(folder), self, draw=draw)
+
+    def summary_fields(self) -> dict:
+        """The labelled values of :meth:`summary` and of the notebook table (None: left out).
+
+        N is the solution's own grid (``solution.intervals``), with the grid it was refined from
+        when that differs (mesh refinement, a search's polish, a hold's box passes).
+        """
         r, sol = self.record, self.solution
-        return format_summary(f"Outcome of {r['name']} ({r['kind']})", {
+        return {
             "status": status_text(r["status"], sol.return_status,
                                   r.get("status_reason") or r.get("message")),
-            "objective": r["objective"],
-            "T": r["final_time"],
+            "objective": _number(r["objective"]),
+            "T": _number(r["final_time"]),
             "iterations": r["iterations"],
             "time": (r.get("timings") or {}).get("t_solve"),
-            "method": f"{r['method']}, N = {r['options']['intervals']}",
+            "method": f"{r['method']}, {grid_text(sol.intervals, r['options']['intervals'])}",
             "max defect": r["verification"].get("max_defect"),
             "full-model deviation": r["verification"].get("full_model_max_deviation"),
             "starts": starts_text(r.get("multistart")),
-        })
+        }
+
+    def summary(self) -> str:
+        """Status, objective, T, iterations, time, verification and starts (no arrays)."""
+        r = self.record
+        return format_summary(f"Outcome of {r['name']} ({r['kind']})", self.summary_fields())
 
     def __repr__(self) -> str:
         return self.summary()
+
+    def _repr_html_(self) -> str:
+        """The summary as a two-column table, for Jupyter."""
+        r = self.record
+        return format_html(f"Outcome of {r['name']} ({r['kind']})", self.summary_fields())
+
+
+def grid_text(intervals: int, requested: int) -> str:
+    """"N = 211 (refined from 50)": the solution's grid, and the one it started from if other."""
+    return f"N = {intervals}" + (f" (refined from {requested})" if requested != intervals else "")
+
+
+def _number(value) -> float:
+    """A record's number; null (the objective of a failed solve in a saved record) is NaN."""
+    return float("nan") if value is None else value
 
 
 def solve(spec: ProblemSpec, *, method: str | None = None, intervals: int | None = None,
@@ -391,11 +448,18 @@ def _costates(built: Built, sol) -> np.ndarray:
 
 
 def _tables(built: Built, sol) -> tuple[np.ndarray, np.ndarray]:
-    """trajectory.csv rows (dense samples) and controls.csv rows (zero-order hold)."""
+    """trajectory.csv rows (dense samples) and controls.csv rows (zero-order hold).
+
+    The rows at the grid nodes (every TRAJECTORY_SAMPLES-th, and the last) hold the node states
+    themselves, so a saved result gives back ``sol.x`` exactly (:func:`problems.results.load`);
+    the dense state at the last node is the last interval's end, which differs from the node
+    by the continuity defect.
+    """
     t_nodes = np.asarray(sol.t, float)
     fr = np.linspace(0.0, 1.0, TRAJECTORY_SAMPLES + 1)[:-1]
     t = np.append((t_nodes[:-1, None] + np.diff(t_nodes)[:, None] * fr).ravel(), t_nodes[-1])
     Z = np.asarray(sol.state(t), float)
+    Z[::TRAJECTORY_SAMPLES] = np.asarray(sol.x, float)
     U = np.asarray(sol.control(t), float)
     W, mass = built.model.velocity.map(len(t))(Z.T, U.T, np.tile(np.array(built.p)[:, None], len(t)))
     Z, U = built.model.curve_layout(Z, U)

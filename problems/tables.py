@@ -14,6 +14,7 @@ import numpy as np
 
 from fluid_ocp.models.reduced import CONTROLS, LEVEL_SET, MASS, STATE, VELOCITY
 
+TRAJECTORY_SAMPLES = 8   # dense samples per interval in trajectory.csv (the nodes among them)
 TRAJECTORY_COLUMNS = ("t", *STATE, *CONTROLS, *MASS, *VELOCITY)
 CONTROL_COLUMNS = ("t_start", "t_end", *CONTROLS)
 COSTATE_COLUMNS = ("t", *(f"lambda_{s}" for s in STATE), "H", *(f"dH_d{c}" for c in CONTROLS))
@@ -47,6 +48,11 @@ class Table:
             return self.rows[:, self.columns.index(name)]
         except ValueError:
             raise KeyError(f"table: no column {name!r} (columns: {', '.join(self.columns)})") from None
+
+    def __contains__(self, name) -> bool:
+        """``"H" in table``: the table has that column (so a Table reads like the dict of columns
+        the plot functions of ``fluid_ocp.cli.plots`` take)."""
+        return name in self.columns
 
     def select(self, *names: str) -> np.ndarray:
         """The named columns side by side, shape (n, len(names))."""

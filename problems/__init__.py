@@ -20,10 +20,13 @@ def names() -> list[str]:
 def load_problem(name_or_path: str) -> ProblemSpec:
     """A named problem (``transfer-circle``) or a problem file (``my.toml``), validated."""
     path = Path(name_or_path)
-    if path.suffix == ".toml" or path.exists():
+    named = FOLDER / f"{name_or_path}.toml"
+    # a folder of the problem's name in the current one (e.g. an --out of that name) is not a
+    # problem file: the name still means the named problem
+    if path.suffix == ".toml" or (path.exists() and not (path.is_dir() and named.exists())):
         return load(path)
-    if (FOLDER / f"{name_or_path}.toml").exists():
-        return load(FOLDER / f"{name_or_path}.toml")
+    if named.exists():
+        return load(named)
     raise ProblemError(str(name_or_path), "name", f"no such problem and no such file"
                        f"{did_you_mean(name_or_path, names())} (known: {', '.join(names())})")
 
@@ -35,7 +38,7 @@ def from_dict(data: dict, source: str = "<dict>") -> ProblemSpec:
     ----------
     data : dict
         The tables of a problem file as nested dicts (``{"name": ..., "kind": "transfer",
-        "parameters": {"set": "fig3"}, "curve": {...}, ...}``; the schema is in the README).
+        "parameters": {"set": "fig3"}, "curve": {...}, ...}``; the schema is ``problems.spec.SCHEMA``, listed key by key in the docs' problem-file reference).
         It is copied: changing it afterwards does not change the problem. NumPy numbers and
         arrays are taken as the Python numbers and lists a problem file would give.
     source : str, optional

@@ -2,7 +2,8 @@
 
 A problem file is checked completely before anything is solved; every error is one
 :class:`ProblemError` whose message names the file, the key and the reason. The schema is
-the table ``SCHEMA`` below (and the README's "Problem files" section, which mirrors it).
+the table ``SCHEMA`` below (the docs site's "Problem-file keys" page, guide/problem-keys.md, is generated
+from it).
 Angles are in radians.
 """
 from __future__ import annotations

@@ -210,3 +210,12 @@ def test_a_numpy_array_where_a_number_goes_is_a_problem_error():
 
     with pytest.raises(ProblemError, match=r"start.alpha: expected a number, got list"):
         problems.from_dict({**load_problem("transfer-circle").data, "start": {"alpha": np.array([1.0, 2.0])}})
+
+
+def test_a_folder_named_like_a_problem_does_not_hide_the_problem(tmp_path, monkeypatch):
+    from fluid_ocp.problems import load_problem
+
+    (tmp_path / "transfer-circle").mkdir()            # e.g. an `--out transfer-circle` here
+    monkeypatch.chdir(tmp_path)
+    spec = load_problem("transfer-circle")
+    assert spec.name == "transfer-circle" and spec.curve.radius == pytest.approx(0.3)

@@ -53,7 +53,9 @@ def _sure(row: dict) -> str:
 
 
 def summary(rows: list[dict]) -> list[str]:
-    """The lines the search is judged by."""
+    """The lines the search is judged by (the gaps over the cases that have a reference)."""
+    missing = [r["case"] for r in rows if r.get("reference") is None]
+    rows = [r for r in rows if r.get("reference") is not None] if len(missing) < len(rows) else rows
     gaps = [r["gap"] for r in rows]
     walls = [r["wall"] for r in rows]
     within = sum(g <= WITHIN for g in gaps)
@@ -70,6 +72,8 @@ def summary(rows: list[dict]) -> list[str]:
         f"confirmed: {len(confirmed)}/{len(rows)}, of them more than 0.1 % above the reference: "
         f"{len(wrong)} (target at most {100 * WRONG_CONFIRMED:g} % of the confirmed)",
     ]
+    if missing:
+        lines.append(f"no reference yet (left out of the figures above): {', '.join(missing)}")
     if zero:
         lines.append(f"Gamma = 0: {sum(r['gap'] <= WITHIN for r in zero)}/{len(zero)} within 0.1 %, "
                      f"worst {100 * max(r['gap'] for r in zero):.3f} %, median wall "
@@ -83,8 +87,17 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", action="append", default=[])
     ap.add_argument("--json", type=Path, help="write the rows here (objectives, walls, how sure)")
+    ap.add_argument("--summary", type=Path, metavar="JSON",
+                    help="no solves: the summary of rows written by --json, against the stored references")
     args, extra = ap.parse_known_args(argv)
     refs = json.loads(REFERENCE.read_text())["cases"] if REFERENCE.exists() else {}
+    if args.summary:
+        rows = json.loads(args.summary.read_text())
+        for row in rows:
+            row["reference"] = refs.get(row["case"], {}).get("objective")
+            row["gap"] = gap(row["objective"], row["reference"])
+        print("\n".join(summary(rows)))
+        return 0
     print(f"{'case':<10} {'Gamma':>6} {'objective':>11} {'reference':>11} {'gap %':>7} {'wall s':>6} "
           f"{'cpu s':>6} {'starts':>6}  how sure")
     rows = []

@@ -71,7 +71,10 @@ from fluid_ocp.ocp import interrupt
 if sys.argv[1] == "watchdog-only":          # as on a platform without PR_SET_PDEATHSIG
     pool.die_with_parent = lambda: None
 def child(_):
-    print("worker", __import__("os").getpid(), flush=True)
+    import os
+    # one write per line, atomic on a pipe: two workers' print()s could interleave
+    # ("worker 17369worker 17370")
+    os.write(1, f"worker {os.getpid()}\\n".encode())
     time.sleep(60)
 p = pool.Pool(2)
 p.map(child, [(0,), (1,)])

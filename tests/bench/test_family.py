@@ -26,7 +26,7 @@ def test_the_stored_cases_load_as_problem_files_and_span_what_the_family_promise
 def test_every_reference_names_its_command_and_is_a_solved_optimum_of_its_case():
     refs = json.loads((BENCHMARKS / "family_reference.json").read_text())["cases"]
     names = {p.stem for p in load_benchmark("family").files()}
-    assert set(refs) <= names and len(refs) >= 23
+    assert set(refs) == names
     for label, row in refs.items():
         assert row["command"] == f"python benchmarks/family_reference.py --starts 1000 --only {label}"
         assert row["status"] == "solved" and row["starts"] == 1000 and math.isfinite(row["objective"])

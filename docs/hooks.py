@@ -385,6 +385,20 @@ def source_tree(root: Path = ROOT) -> Path:
         mapping = tomllib.load(fh)["tool"]["setuptools"]["package-dir"]
     base = root / "build" / "docs-src"
     for name, folder in mapping.items():
+        if "." not in name:
+            # the top package (fluid_ocp = fluid_ocp/) is a real folder here, its files linked
+            # one by one: a link to the folder would put the subpackages' links inside the
+            # checkout's own fluid_ocp/
+            top = base / name
+            if top.is_symlink():
+                top.unlink()
+            top.mkdir(parents=True, exist_ok=True)
+            for source in (root / folder).iterdir():
+                if source.is_file() and not (top / source.name).is_symlink():
+                    (top / source.name).symlink_to(source.resolve())
+    for name, folder in mapping.items():
+        if "." not in name:
+            continue
         link = base.joinpath(*name.split("."))
         link.parent.mkdir(parents=True, exist_ok=True)
         if link.is_symlink() and link.resolve() == (root / folder).resolve():

@@ -81,3 +81,20 @@ def test_the_readme_is_short_and_its_links_exist():
     links = re.findall(r"\]\(([^)#]+)\)", text)
     assert len(links) > 10
     assert [link for link in links if not link.startswith("http") and not (ROOT / link).exists()] == []
+
+
+def test_the_source_tree_for_mkdocstrings_leaves_the_checkout_as_it_was(hooks, tmp_path):
+    import shutil
+
+    root = tmp_path / "checkout"
+    root.mkdir()
+    shutil.copy(ROOT / "pyproject.toml", root / "pyproject.toml")
+    for folder in ("ocp", "models", "problems", "cli", "fluid_ocp"):
+        (root / folder).mkdir()
+        (root / folder / "__init__.py").write_text("")
+    base = hooks.source_tree(root)
+    # the top package's files are linked one by one, the subpackages under it
+    assert sorted(p.name for p in (base / "fluid_ocp").iterdir()) == ["__init__.py", "cli", "models", "ocp", "problems"]
+    assert not (base / "fluid_ocp").is_symlink()
+    assert [p.name for p in (root / "fluid_ocp").iterdir()] == ["__init__.py"]     # nothing added
+    assert hooks.source_tree(root) == base                                          # idempotent

@@ -84,9 +84,13 @@ class Search:
         Relative difference of two objectives counted as one optimum (the record's ``optima``).
     distinct : float
         Relative difference below which two screened optima count as one basin when the
-        search picks the optima to hop from and to polish and when it counts the tail: the
-        screen's own discretization error (optima of a coarse grid this close often refine
-        to the same optimum).
+        search picks the optima to hop from: the screen's own discretization error (optima of
+        a coarse grid this close often refine to the same optimum).
+    polish_distinct : float
+        The same for picking the optima to polish, and the tail's distinct optima are counted
+        at `rel`: screened optima closer than `distinct` still refine to different optima
+        (transfer-slider's 6.61877 came from its 5th lowest screened optimum), and merging
+        them made the stopping rule call an answer 1.0-1.4 % high confirmed.
     seed : int
         Seeds the hops' perturbations.
     max_work : int, optional
@@ -99,7 +103,7 @@ class Search:
     """
 
     min_starts: int = 16
-    max_starts: int = 200
+    max_starts: int = 96
     batch: int = 8
     pilot: int = 8
     stop_at: float = 0.05
@@ -118,6 +122,7 @@ class Search:
     switches: Optional[float] = 0.25
     rel: float = SAME_OPTIMUM
     distinct: float = 2e-3
+    polish_distinct: float = 1e-4
     seed: int = 0
     max_work: Optional[int] = 800_000
     max_seconds: Optional[float] = None
@@ -135,8 +140,8 @@ class Search:
                f"Search.max_starts ({self.max_starts}) must be >= min_starts ({self.min_starts})")
         for name in ("stop_at", "confirm_at"):
             _check(0.0 <= getattr(self, name) <= 1.0, f"Search.{name} must be in [0, 1]")
-        _check(min(self.tail, self.rel, self.distinct, self.polish_within) >= 0.0,
-               "Search.tail, rel, distinct and polish_within must be >= 0")
+        _check(min(self.tail, self.rel, self.distinct, self.polish_distinct, self.polish_within) >= 0.0,
+               "Search.tail, rel, distinct, polish_distinct and polish_within must be >= 0")
         _check(self.finish is None or self.finish >= 1, "Search.finish must be None or >= 1")
         _check(self.switches is None or 0.0 < self.switches <= 1.0, "Search.switches must be in (0, 1]")
         _check(self.max_seconds is None or self.max_seconds > 0, "Search.max_seconds must be > 0")
@@ -147,9 +152,9 @@ class Search:
 
 def how_sure(values, config: Search, best: Optional[float] = None) -> dict:
     """The screen's evidence: lower-tail starts ``n`` and their distinct optima ``w``
-    (:func:`.stopping.tail_counts`, relative to `best` when an optimum below the screen's is
-    known) and ``missed``, the estimated chance that a lower basin was missed."""
-    n, w = tail_counts(values, config.tail, config.distinct, best)
+    (:func:`.stopping.tail_counts` at ``rel``, relative to `best` when an optimum below the
+    screen's is known) and ``missed``, the estimated chance that a lower basin was missed."""
+    n, w = tail_counts(values, config.tail, config.rel, best)
     return {"tail_starts": n, "tail_optima": w, "missed": missed_chance(n, w)}
 
 
@@ -339,7 +344,7 @@ def search(make_problem: Callable[[], object], make_start, *, mesh=50, config: S
         candidates = screened + hopped        # hop j is candidate len(screened) + j
         values = objectives(candidates)
         groups = cluster(values, config.distinct)
-        heads = _polish_heads(values, groups, config)
+        heads = _polish_heads(values, cluster(values, config.polish_distinct), config)
         polished = _polish(pool, work, candidates, heads, mesh, config, jobs, phase)
     finally:
         pool.close()

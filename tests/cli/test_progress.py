@@ -53,7 +53,10 @@ def test_solve_reports_each_phase_and_start_without_carriage_returns_in_a_pipe(t
     assert "\r" not in run.stderr
     lines = run.stderr.splitlines()
     screen = [line.split()[3] for line in lines if line.startswith("transfer-circle starts screen:")]
-    assert screen == ["1/200", "2/200"]            # the most the screen may run: a fixed total
+    from fluid_ocp.ocp.search.strategy import Search
+
+    most = Search().max_starts                      # the most the screen may run: a fixed total
+    assert screen == [f"1/{most}", f"2/{most}"]
     phases = [line.split(":")[0].split(" ", 2)[2] for line in lines if line.startswith("transfer-circle starts ")]
     order = list(dict.fromkeys(phases))
     assert order[0] == "screen" and order[-2:] == ["check", "write and plot"]

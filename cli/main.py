@@ -71,8 +71,9 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--grid", action="append", default=[], metavar="KEY=START:STOP:COUNT",
                        help="a grid axis over any problem key, e.g. Gamma=0:2:11 or target.x=0.2:0.6:5 "
                        "(repeatable: the product grid)")
-    sweep.add_argument("--jobs", type=int, default=1,
-                       help="processes (default 1; at most 4 x the cores, never more than a round's solves)")
+    sweep.add_argument("--jobs", type=int,
+                       help="processes (default the number of cores; at most 4 x the cores, never more "
+                       "than a round's solves; the table is the same for any number)")
     sweep.add_argument("--scheduler", metavar="ADDRESS",
                        help="run the solves on a Dask distributed scheduler (extra [dask]); "
                        "--out must be on a filesystem the workers share")
@@ -218,7 +219,8 @@ def cmd_sweep(args) -> int:
     out = args.out or Path("results") / f"{spec.name}-sweep"
     check_destination(out, "sweep")
     solving()
-    rows = run_sweep(spec, axes, out, jobs=args.jobs, chains=args.chains, resume=args.resume,
+    jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
+    rows = run_sweep(spec, axes, out, jobs=jobs, chains=args.chains, resume=args.resume,
                      solve_kwargs={**_solve_kwargs(args), "jobs": 1,
                                   # deterministic points: exactly the starts asked for, unless a
                                   # --budget is given (a wall-clock budget depends on the machine)

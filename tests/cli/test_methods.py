@@ -1,4 +1,6 @@
 """Transcription choices from the command line: `--method both` and `--compile`."""
+import os
+
 import pytest
 
 from fluid_ocp import problems
@@ -34,3 +36,18 @@ def test_compile_flag_compiles_and_gives_the_same_optimum(tmp_path, monkeypatch,
     assert any((tmp_path / "cache").rglob("*.so"))
     a, b = (records[f]["objective"] for f in ("--no-compile", "--compile"))
     assert abs(a - b) <= 1e-8 * max(1.0, abs(a))
+
+
+@pytest.mark.parametrize("flag, expected", [([], os.cpu_count() or 1), (["--jobs", "1"], 1)])
+def test_a_sweep_runs_on_every_core_unless_told(tmp_path, monkeypatch, flag, expected):
+    import fluid_ocp.problems.sweep as sweep
+    from fluid_ocp.cli.main import main
+
+    seen = {}
+
+    def fake_run_sweep(spec, axes, out, jobs=1, **kw):      # the table does not depend on jobs
+        seen["jobs"] = jobs
+        return []
+    monkeypatch.setattr(sweep, "run_sweep", fake_run_sweep)
+    main(["sweep", "transfer-circle", "--gamma", "0:1:2", "--out", str(tmp_path / "s"), *flag])
+    assert seen["jobs"] == expected

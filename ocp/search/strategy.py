@@ -81,16 +81,15 @@ class Search:
     tol, switches : float
         Refinement tolerance and switch refinement (:func:`ocp.search.refine.refine`).
     rel : float
-        Relative difference of two objectives counted as one optimum (the record's ``optima``).
+        Relative difference of two objectives counted as one optimum: the record's ``optima``,
+        the tail's distinct optima and the optima picked to polish. Screened optima closer than
+        `distinct` still refine to different optima (transfer-slider's 6.61877 came from its
+        5th lowest screened optimum), and merging them made the stopping rule call an answer
+        1.0-1.4 % high confirmed.
     distinct : float
         Relative difference below which two screened optima count as one basin when the
         search picks the optima to hop from: the screen's own discretization error (optima of
         a coarse grid this close often refine to the same optimum).
-    polish_distinct : float
-        The same for picking the optima to polish, and the tail's distinct optima are counted
-        at `rel`: screened optima closer than `distinct` still refine to different optima
-        (transfer-slider's 6.61877 came from its 5th lowest screened optimum), and merging
-        them made the stopping rule call an answer 1.0-1.4 % high confirmed.
     seed : int
         Seeds the hops' perturbations.
     max_work : int, optional
@@ -122,7 +121,6 @@ class Search:
     switches: Optional[float] = 0.25
     rel: float = SAME_OPTIMUM
     distinct: float = 2e-3
-    polish_distinct: float = 1e-4
     seed: int = 0
     max_work: Optional[int] = 800_000
     max_seconds: Optional[float] = None
@@ -140,8 +138,8 @@ class Search:
                f"Search.max_starts ({self.max_starts}) must be >= min_starts ({self.min_starts})")
         for name in ("stop_at", "confirm_at"):
             _check(0.0 <= getattr(self, name) <= 1.0, f"Search.{name} must be in [0, 1]")
-        _check(min(self.tail, self.rel, self.distinct, self.polish_distinct, self.polish_within) >= 0.0,
-               "Search.tail, rel, distinct, polish_distinct and polish_within must be >= 0")
+        _check(min(self.tail, self.rel, self.distinct, self.polish_within) >= 0.0,
+               "Search.tail, rel, distinct and polish_within must be >= 0")
         _check(self.finish is None or self.finish >= 1, "Search.finish must be None or >= 1")
         _check(self.switches is None or 0.0 < self.switches <= 1.0, "Search.switches must be in (0, 1]")
         _check(self.max_seconds is None or self.max_seconds > 0, "Search.max_seconds must be > 0")
@@ -298,25 +296,28 @@ def search(make_problem: Callable[[], object], make_start, *, mesh=50, config: S
                             "why": grid.describe(layout, found)})
         return layout
 
-    def report(run: runs.Run):
+    shows_phases = progress is not None and hasattr(progress, "phase")
+
+    def tell(run: runs.Run, done: int, total: int, show: bool):
+        """Keep the best so far and, if `show`, show it with the count of the phase."""
         if run.success:
             best_so_far[0] = min(best_so_far[0], run.objective)
-        if progress is not None:
-            progress(run.index + 1, config.max_starts, best_so_far[0] if math.isfinite(best_so_far[0]) else None)
+        if show:
+            progress(done, total, best_so_far[0] if math.isfinite(best_so_far[0]) else None)
+
+    def report(run: runs.Run):
+        tell(run, run.index + 1, config.max_starts, progress is not None)
 
     def phase(name: str, total: int):
         """A new phase on a progress display that shows phases (a ``phase`` method); a counter
         ``on_result`` for its tasks."""
-        if progress is not None and hasattr(progress, "phase"):
+        if shows_phases:
             progress.phase(name, total)
         count = [0]
 
         def on_result(run):
             count[0] += 1
-            if run.success:
-                best_so_far[0] = min(best_so_far[0], run.objective)
-            if progress is not None and hasattr(progress, "phase"):
-                progress(count[0], total, best_so_far[0] if math.isfinite(best_so_far[0]) else None)
+            tell(run, count[0], total, shows_phases)
         return on_result
 
     t_build += prepare(work, mesh)
@@ -344,7 +345,7 @@ def search(make_problem: Callable[[], object], make_start, *, mesh=50, config: S
         candidates = screened + hopped        # hop j is candidate len(screened) + j
         values = objectives(candidates)
         groups = cluster(values, config.distinct)
-        heads = _polish_heads(values, cluster(values, config.polish_distinct), config)
+        heads = _polish_heads(values, cluster(values, config.rel), config)
         polished = _polish(pool, work, candidates, heads, mesh, config, jobs, phase)
     finally:
         pool.close()

@@ -103,7 +103,8 @@ def integer(lo, hi):
 
 def choice(options):
     def check(v):
-        if v not in options:
+        # the options are names, and a registry (a dict) cannot even be asked about a list
+        if not isinstance(v, str) or v not in options:
             return f"expected one of {', '.join(options)}, got {short(v)}{did_you_mean(v, options)}"
         return None
     return check

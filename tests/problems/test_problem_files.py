@@ -219,3 +219,11 @@ def test_a_folder_named_like_a_problem_does_not_hide_the_problem(tmp_path, monke
     monkeypatch.chdir(tmp_path)
     spec = load_problem("transfer-circle")
     assert spec.name == "transfer-circle" and spec.curve.radius == pytest.approx(0.3)
+
+
+@pytest.mark.parametrize("value", ["[]", "{}", "3"])
+def test_a_choice_given_a_list_a_table_or_a_number_is_one_line_not_a_crash(tmp_path, value):
+    path = tmp_path / "p.toml"
+    path.write_text(GOOD_TRANSFER + f"[solver]\nmethod = {value}\n")
+    with pytest.raises(ProblemError, match=r"solver\.method: expected one of multiple-shooting, collocation, got "):
+        load(path)

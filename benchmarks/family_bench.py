@@ -5,14 +5,20 @@ Each case (benchmarks/family/, made by benchmarks/family.py) is solved by the co
 runs, ``ocp solve FILE --no-plots``, in a fresh process (the wall time includes start-up,
 building, the search, the re-simulation checks and writing the result). The references are
 benchmarks/family_reference.json (benchmarks/family_reference.py: long searches; each value
-is stored with its command). Printed per case: objective, reference, gap, wall and CPU time,
+is stored with its command), or a lower optimum found since (a case's ``lower``, each with
+its command, engine commit and full-model status): the reference is the best optimum known. Printed per case: objective, reference, gap, wall and CPU time,
 starts, and how sure the search said it was; then the summary the search is judged by: the
 share of cases within 0.1 % of the reference (target at least 90 %), the worst gap (target
 below 1 %), the median and largest wall time (targets 10 s and 30 s on a 2-core machine with
 a warm kernel cache), the Gamma = 0 cases on their own, and the answers called "confirmed"
 that lie more than 0.1 % above their reference (target: at most 5 % of the confirmed ones).
 
-    python benchmarks/family_bench.py [--only family-03] [--json OUT] [ocp solve flags]
+    python benchmarks/family_bench.py [--only family-03] [--seeds 0 1 2] [--json OUT] [ocp solve flags]
+
+``--seeds``: every case once per search seed (``--set solver.seed=S``; the seed draws the
+random starts and the hops' moves). On one seed a case whose best basin is rare is a lottery
+(family-17: +0.7 % with seed 0, +4.2 % with seed 1, same engine); the summary of each seed and
+of all of them together says how much of a figure is luck.
 """
 from __future__ import annotations
 
@@ -35,6 +41,13 @@ SHARE = 0.9                # ... on at least 90 % of the cases
 WORST = 1e-2               # every case within 1 %
 MEDIAN_WALL, MAX_WALL = 10.0, 30.0
 WRONG_CONFIRMED = 0.05     # at most 5 % of the confirmed answers more than 0.1 % high
+
+
+def best_known(row: dict) -> float | None:
+    """A case's reference: the long search's optimum, or the lowest found since (``lower``)."""
+    values = [row.get("objective")] + [lo["objective"] for lo in row.get("lower", [])]
+    values = [v for v in values if v is not None]
+    return min(values) if values else None
 
 
 def gap(objective, reference) -> float:
@@ -81,11 +94,24 @@ def summary(rows: list[dict]) -> list[str]:
     return lines
 
 
+def _report(rows: list[dict]) -> None:
+    """The summary; with several seeds, each seed's and then all of them together."""
+    seeds = sorted({r.get("seed") for r in rows}, key=lambda s: (s is None, s))
+    if len(seeds) > 1:
+        for seed in seeds:
+            print(f"seed {seed}:")
+            print("\n".join("  " + line for line in summary([r for r in rows if r.get("seed") == seed])))
+        print(f"all {len(seeds)} seeds together ({len(rows)} solves):")
+    print("\n".join(summary(rows)))
+
+
 def main(argv=None) -> int:
     from fluid_ocp.problems import load_problem
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", action="append", default=[])
+    ap.add_argument("--seeds", type=int, nargs="+", default=None, metavar="S",
+                    help="run every case once per search seed (default: the problem files' own)")
     ap.add_argument("--json", type=Path, help="write the rows here (objectives, walls, how sure)")
     ap.add_argument("--summary", type=Path, metavar="JSON",
                     help="no solves: the summary of rows written by --json, against the stored references")
@@ -94,28 +120,30 @@ def main(argv=None) -> int:
     if args.summary:
         rows = json.loads(args.summary.read_text())
         for row in rows:
-            row["reference"] = refs.get(row["case"], {}).get("objective")
+            row["reference"] = best_known(refs.get(row["case"], {}))
             row["gap"] = gap(row["objective"], row["reference"])
-        print("\n".join(summary(rows)))
+        _report(rows)
         return 0
     print(f"{'case':<10} {'Gamma':>6} {'objective':>11} {'reference':>11} {'gap %':>7} {'wall s':>6} "
           f"{'cpu s':>6} {'starts':>6}  how sure")
     rows = []
-    for path in files():
+    for seed, path in [(s, p) for s in (args.seeds or [None]) for p in files()]:
         if args.only and path.stem not in args.only:
             continue
         gamma = float(load_problem(str(path)).params.Gamma)
-        row = run_case(str(path), {}, ["--no-plots", *extra])
-        ref = refs.get(path.stem, {}).get("objective")
-        row.update(case=path.stem, gamma=gamma, reference=ref, gap=gap(row["objective"], ref))
+        seeded = [] if seed is None else [f"--set=solver.seed={seed}"]
+        row = run_case(str(path), {}, ["--no-plots", *seeded, *extra])
+        ref = best_known(refs.get(path.stem, {}))
+        row.update(case=path.stem, gamma=gamma, reference=ref, gap=gap(row["objective"], ref), seed=seed)
         rows.append(row)
-        print(f"{path.stem:<10} {gamma:>6.3g} {row['objective'] or math.nan:>11.7g} {ref or math.nan:>11.7g} "
+        label = path.stem if seed is None else f"{path.stem}/{seed}"
+        print(f"{label:<10} {gamma:>6.3g} {row['objective'] or math.nan:>11.7g} {ref or math.nan:>11.7g} "
               f"{100 * row['gap']:>7.3f} {row['wall']:>6.1f} {row['cpu']:>6.1f} {row['starts'] or '-':>6}  "
               f"{_sure(row)}", flush=True)
         if row["exit"] not in (0, 1):
             print(f"  exit {row['exit']}: {row['stderr']}")
     if rows:
-        print("\n".join(summary(rows)))
+        _report(rows)
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1) + "\n")
     return 0

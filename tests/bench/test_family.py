@@ -35,6 +35,24 @@ def test_every_reference_names_its_command_and_is_a_solved_optimum_of_its_case()
         assert len(row["screened"]) == 1000
 
 
+def test_a_lower_optimum_found_since_is_the_reference_and_names_its_command_and_engine():
+    bench = load_benchmark("family_bench")
+    refs = json.loads((BENCHMARKS / "family_reference.json").read_text())["cases"]
+    lowered = {label: row for label, row in refs.items() if row.get("lower")}
+    assert lowered                                    # family-17 and family-23 so far
+    for label, row in lowered.items():
+        for lower in row["lower"]:
+            assert lower["objective"] < row["objective"]
+            assert lower["command"].startswith(f"ocp solve benchmarks/family/{label}.toml")
+            assert len(lower["engine"]) == 40 and lower["status"] in ("solved", "unverified")
+            assert lower["full_model_max_deviation"] < 1e-4
+        assert bench.best_known(row) == min(lo["objective"] for lo in row["lower"])
+    plain = next(row for row in refs.values() if not row.get("lower"))
+    assert bench.best_known(plain) == plain["objective"]
+    assert bench.best_known({"objective": 2.0, "lower": [{"objective": 1.5}, {"objective": 1.8}]}) == 1.5
+    assert bench.best_known({}) is None
+
+
 def test_the_summary_counts_gaps_over_the_cases_with_a_reference():
     bench = load_benchmark("family_bench")
     rows = [dict(case=f"c{i}", gamma=g, objective=o, reference=r, wall=w, starts=10, confirmed=c,
@@ -48,3 +66,16 @@ def test_the_summary_counts_gaps_over_the_cases_with_a_reference():
     assert lines[3] == "no reference yet (left out of the figures above): c3"
     assert lines[4].startswith("Gamma = 0: 2/2 within 0.1 %")
     assert bench.gap(None, 1.0) == math.inf and bench.gap(2.0, 1.0) == pytest.approx(1.0)
+
+
+def test_with_several_seeds_the_report_gives_each_seed_and_all_together(capsys):
+    bench = load_benchmark("family_bench")
+    rows = [dict(case="c0", gamma=0.0, objective=o, reference=1.0, wall=2.0, starts=10, confirmed=False,
+                 gap=bench.gap(o, 1.0), seed=s) for s, o in [(0, 1.0), (1, 1.05)]]
+    bench._report(rows)
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == "seed 0:" and out[1].startswith("  within 0.1 %: 1/1 (100 %")
+    second = out[out.index("seed 1:") + 1]
+    assert second.startswith("  within 0.1 %: 0/1 (0 %") and "worst gap 5.000 %" in second
+    assert "all 2 seeds together (2 solves):" in out
+    assert any(line.startswith("within 0.1 %: 1/2 (50 %") for line in out)

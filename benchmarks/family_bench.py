@@ -118,7 +118,12 @@ def main(argv=None) -> int:
     args, extra = ap.parse_known_args(argv)
     refs = json.loads(REFERENCE.read_text())["cases"] if REFERENCE.exists() else {}
     if args.summary:
-        rows = json.loads(args.summary.read_text())
+        try:
+            rows = json.loads(args.summary.read_text())
+        except (OSError, ValueError) as exc:
+            print(f"family_bench: {args.summary}: cannot read the rows ({type(exc).__name__}: {exc})",
+                  file=sys.stderr)
+            return 2
         for row in rows:
             row["reference"] = best_known(refs.get(row["case"], {}))
             row["gap"] = gap(row["objective"], row["reference"])

@@ -5,7 +5,8 @@ A sweep is a grid over one or more problem keys (``--gamma`` is the grid over
 ``parameters.Gamma``; ``--grid KEY=START:STOP:COUNT`` adds any key). The algorithm is
 :func:`ocp.search.continuation.track_branches`: round 0 solves every point with a cold multistart;
 each later round warm-starts the neighbours (both ways along every axis) of each point that
-improved, and continues every new local optimum in its direction, until nothing is left. The solves of a round are independent, so ``jobs``
+improved, and continues every new local optimum in its direction while it lies within
+:data:`FOLLOW_WITHIN` (20 %) of its point's best, until nothing is left. The solves of a round are independent, so ``jobs``
 processes or a Dask cluster (``scheduler``) run them side by side and the table is the same
 for any of them.
 
@@ -46,6 +47,15 @@ MAX_POINTS = 10000       # points of a sweep (one axis, or the product of the --
 # file's solver.starts): then a point is never worse than a 16-start cold solve of it, since
 # that solve is one of its sources (benchmarks/sweep_optimality.py checks it)
 POINT_STARTS = 16
+# a branch reached by continuation is followed on only while it lies within FOLLOW_WITHIN of its
+# point's best (ocp.search.continuation.track_branches(follow_within=...)): in the 11-point
+# transfer-circle sweep (ocp sweep transfer-circle --gamma=-1:1:11, 0.2.0) the followed branches
+# lay up to 177 % above their points' final bests, 60 of its 86 continuation solves more than
+# 5 % above, and every point's best came from its multistart or from round 1; the widest
+# crossing seen is the branch of Gamma = 0.2's best (8.6725), 13 % above Gamma = 0's best one
+# point away and 3 % above Gamma = 0.4's. Replaying that sweep's stored solves through the
+# tracking (the same table at 0.5, 0.2, 0.1 and 0.05): 97 solves in 10 rounds -> 67 in 7 at 0.2
+FOLLOW_WITHIN = 0.2
 
 
 def column(key: str) -> str:
@@ -283,7 +293,8 @@ def run_sweep(spec, axes, out: Path, jobs: int = 1, chains: int = 1, resume: boo
             args = [(spec, points[t.point], t, str(out), resume, solve_kwargs, store) for t in tasks]
             return pool.map(run_task, args, lambda t: bar.step(points[t.task.point], t))
 
-        state = track_branches(range(len(points)), neighbours(axes), run, on_round=save)
+        state = track_branches(range(len(points)), neighbours(axes), run, on_round=save,
+                               follow_within=FOLLOW_WITHIN)
         rows = SweepTable(save(None, state), [column(k) for k, _ in axes])
         if len(axes) == 1 and draw is not None:
             draw(out, rows, column(axes[0][0]), [f"objective_{label}" for label in labels])

@@ -8,7 +8,8 @@ branch is lower. :func:`track_branches` keeps, at every point, the best of
 - continuation from each neighbour, in every direction: a point whose best improved in a
   round seeds one warm solve at each of its neighbours in the next round, and (``follow``)
   every new local optimum reached by continuation goes on in its direction to the end of the
-  grid, even where it is not the best, since a branch can dip below the others further on,
+  grid (or while it lies within ``follow_within`` of its point's best), even where it is not
+  the best, since a branch can dip below the others further on,
 
 repeating rounds until no point improves. The rounds are Jacobi steps: every solve of a round
 starts from the bests of the previous round, so the solves of a round are independent, can run
@@ -92,7 +93,7 @@ def better(new: Try, old: Try | None, rtol: float = IMPROVEMENT_RTOL) -> bool:
 def track_branches(points: Sequence[int], sources: Callable[[int], list[tuple[int, str]]],
                    run: Callable[[list[Task]], list[Try]], max_rounds: int | None = None,
                    rtol: float = IMPROVEMENT_RTOL, on_round: Callable[[int, Tracked], None] | None = None,
-                   follow: bool = True) -> Tracked:
+                   follow: bool = True, follow_within: float | None = None) -> Tracked:
     """Best of per-point multistart and continuation from every neighbour, until no point improves.
 
     Parameters
@@ -116,6 +117,9 @@ def track_branches(points: Sequence[int], sources: Callable[[int], list[tuple[in
         Also continue, in the direction it came from, every try of a round that reached a new
         local optimum at its point (not within ``rtol`` of an earlier try there), best or not;
         each point's multistart optimum is so followed across the whole grid both ways.
+    follow_within
+        Follow a new local optimum only while it lies within this relative distance above its
+        point's best (``(f - best) <= follow_within * |best|``); None: however far above.
 
     Returns
     -------
@@ -156,10 +160,18 @@ def track_branches(points: Sequence[int], sources: Callable[[int], list[tuple[in
                  for j in points for i, label in sources(j)
                  if i in improved and not _echo(state, i, j)]
         if follow:
-            seeds += [(j, label, t.task.point, t.handle) for t in new
+            seeds += [(j, label, t.task.point, t.handle) for t in new if _near(t, state, follow_within)
                       for j, label in targets[t.task.point] if label == t.task.source]
         tasks = _tasks(seeds, r)
     return state
+
+
+def _near(t: Try, state: Tracked, within: float | None) -> bool:
+    """Whether try t is close enough to its point's best to be followed on."""
+    if within is None:
+        return True
+    best = state.best[t.task.point]
+    return bool(t.objective - best.objective <= within * abs(best.objective))
 
 
 def _tasks(seeds, r: int) -> list[Task]:

@@ -93,3 +93,24 @@ def test_a_branch_that_is_nowhere_best_is_followed_to_where_it_is(follow, end):
     assert state.best[N - 1].handle == end
     assert state.best[N - 1].objective == VALUE[end](N - 1)
     assert [state.best[i].handle for i in range(N - 1)] == ["A"] * (N - 1)
+
+
+@pytest.mark.parametrize("within, end", [(None, "C"), (0.5, "C"), (0.4, "A"), (0.2, "A")])
+def test_a_branch_is_followed_only_while_it_lies_within_follow_within_of_the_best(within, end):
+    """C lies 3 / 2.1 - 1 = 43 % above A at point 1 (where its follow is decided first) and
+    3 / 2.5 - 1 = 20 % at point 5: followed at 0.5, not at 0.4, so the far end stays on A."""
+    log = []
+    run = make_run(log, found=lambda i: "C" if i == 0 else "A")
+    state = track_branches(range(N), line_sources, run, follow_within=within)
+    assert state.best[N - 1].handle == end and state.best[N - 1].objective == VALUE[end](N - 1)
+    follows = sum(len(r) for r in log[1:])
+    if end == "A":     # C went one point (0 -> 1) and no further; A agrees with itself
+        assert all(t.handle == "A" for i in range(2, N) for t in state.tries[i])
+        assert follows < sum(len(r) for r in _log_of(None))
+
+
+def _log_of(within):
+    log = []
+    track_branches(range(N), line_sources, make_run(log, found=lambda i: "C" if i == 0 else "A"),
+                   follow_within=within)
+    return log[1:]

@@ -15,7 +15,9 @@ holding time with a 1e-4 effort term), the control bounds, and the holding box
 """
 from __future__ import annotations
 
+import json
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import casadi as ca
@@ -41,6 +43,29 @@ class Built:
     @property
     def p(self) -> list[float]:
         return list(self.problem.p)
+
+
+# the gait plans of the problems built last in this process, by problem: planning integrates
+# every gait of the library (0.6 s for transfer-circle), and a sweep's worker builds the same
+# point again for every continuation solve there
+PLAN_MEMO = 32
+_plan_memo: "OrderedDict[str, tuple]" = OrderedDict()
+
+
+def gait_plans(spec: ProblemSpec, model: ReducedModel, p, z0) -> tuple:
+    """:func:`problems.starts.plans` of a transfer, remembered for the last :data:`PLAN_MEMO`
+    problems (the plans depend on the problem's data, its parameter and curve objects and the
+    start only, all in the key; they are immutable)."""
+    key = json.dumps([spec.data, repr(spec.params), repr(spec.curve), repr(spec.shell),
+                      list(map(float, z0))], sort_keys=True, default=repr)
+    if key in _plan_memo:
+        _plan_memo.move_to_end(key)
+        return _plan_memo[key]
+    found = tuple(plans(spec, model, p, np.array(z0, float)))
+    _plan_memo[key] = found
+    while len(_plan_memo) > PLAN_MEMO:
+        _plan_memo.popitem(last=False)
+    return found
 
 
 def _effort(model: ReducedModel, weight: float, scale: float = 1.0) -> ca.Function:
@@ -94,11 +119,11 @@ def build(spec: ProblemSpec) -> Built:
         x0 = [start.get("x", 0.0), start.get("y", 0.0)]
         z0 = [*x0, *(v[0] if math.isfinite(v[0]) else 0.0 for v in (a0, s0))]
         # gait plans need a moving mass (a fixed one keeps the gaits of gait_controls)
-        gait_plans = tuple(plans(spec, model, p, np.array(z0, float))) if spec.curve.moving else ()
+        found = gait_plans(spec, model, p, z0) if spec.curve.moving else ()
         tf_bounds = (solver["tf_min"], solver["tf_max"])
         problem = ocp.OCP(
             **common, tf=tf_bounds,
-            tf_guess=(horizon_estimate(gait_plans, _inside(tf_bounds))
+            tf_guess=(horizon_estimate(found, _inside(tf_bounds))
                       or _transfer_time_guess(spec, target)),
             x0_lb=[*x0, a0[0], s0[0]][:model.nz], x0_ub=[*x0, a0[1], s0[1]][:model.nz],
             xf_lb=[*(target - tol), *free_end[0]], xf_ub=[*(target + tol), *free_end[1]],
@@ -119,7 +144,7 @@ def build(spec: ProblemSpec) -> Built:
             **common, **extra, path=_hold_path(model, point), g_lb=[-tol, -tol], g_ub=[tol, tol],
             x0_lb=[*point, a0[0], s0[0]][:model.nz], x0_ub=[*point, a0[1], s0[1]][:model.nz])
         return Built(spec, model, problem, _hold_guess(spec, problem, point))
-    return Built(spec, model, problem, plans=gait_plans)
+    return Built(spec, model, problem, plans=found)
 
 
 def _inside(bounds) -> tuple[float, float]:

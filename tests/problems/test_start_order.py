@@ -91,3 +91,23 @@ def test_a_bounded_curve_has_no_spins():
 
     seq = start_sequence(build(load_problem("transfer-slider")))
     assert seq.spins == [] and seq.describe(len(seq.plans) + 1) == "seeded 0"
+
+
+def test_the_plans_of_a_problem_built_again_are_remembered_and_those_of_another_are_not():
+    import numpy as np
+
+    from fluid_ocp.problems import load_problem
+    from fluid_ocp.problems.build import _plan_memo, build
+    from fluid_ocp.problems.starts import plans
+
+    spec = load_problem("transfer-circle").with_overrides({"parameters.Gamma": 0.35})
+    first = build(spec)
+    again = build(load_problem("transfer-circle").with_overrides({"parameters.Gamma": 0.35}))
+    assert again.plans is first.plans                      # the memo's tuple, not planned again
+    other = build(spec.with_overrides({"parameters.Gamma": 0.45}))
+    assert other.plans is not first.plans
+    # the remembered plans are the plans: planned afresh they give the same horizons
+    fresh = plans(spec, first.model, first.p, np.zeros(first.model.nz))
+    assert [p.horizon for p in fresh] == [p.horizon for p in first.plans]
+    assert first.problem.tf_guess == again.problem.tf_guess
+    assert len(_plan_memo) <= 32

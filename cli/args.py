@@ -29,8 +29,8 @@ def add_compile_flag(p: argparse.ArgumentParser):
     p.add_argument("--compile", action=argparse.BooleanOptionalAction, default=None,
                    help="compile the interval kernels to C, cached on disk (a one-time cost of "
                    "up to ~20 s per model and discretization, then 3-10x faster solves; default: "
-                   "$OCP_COMPILE, else off; a transfer's multistart search compiles unless --no-compile "
-                   "or OCP_COMPILE=0)")
+                   "$OCP_COMPILE, else off; a transfer's multistart search and a sweep's warm solves "
+                   "compile unless --no-compile or OCP_COMPILE=0)")
 
 
 def load_spec(args):

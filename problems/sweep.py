@@ -224,7 +224,7 @@ def run_task(spec, point: dict, task: Task, out, resume: bool, solve_kwargs: dic
     warm solve from the origin's best, rebuilt from its saved file (so a resumed sweep starts
     from exactly the guess an uninterrupted one used).
     """
-    from .solve import solve
+    from .solve import search_compile, solve
 
     folder = try_file(out, task, point)
     saved = _saved(store, folder, spec.with_overrides(point)) if resume else None
@@ -234,6 +234,10 @@ def run_task(spec, point: dict, task: Task, out, resume: bool, solve_kwargs: dic
         if task.seed is not None:
             guess = store.guess(Path(task.seed))
             kwargs["starts"] = 1
+            # a sweep's warm solves are many, like a search's: compiled kernels unless told not
+            # to (problems.solve.search_compile; the library is the one round 0's searches used):
+            # a continuation solve of transfer-circle 0.68 -> 0.23 s, the same optimum
+            kwargs["compile"] = search_compile(kwargs.get("compile"))
         try:
             result = solve(spec.with_overrides(point), guess=guess, **kwargs)
         except ValueError as exc:   # a point the problem cannot take (e.g. outside a range)

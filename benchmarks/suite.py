@@ -208,6 +208,12 @@ def bench_sweep(name, gammas, intervals, sides, repeats, engine, log, parallel_j
         kinds.append(f"project-continuation-{parallel_jobs}-processes")
     totals = {k: [] for k in kinds}
     rows = {}
+    # every side builds each point's problem the same way (problems.build); its gait planning
+    # for the physics-based starts, which these solves do not use, is done once here, before
+    # any clock (build() remembers a problem's plans; forked chain processes inherit them), so
+    # that no side pays for it or profits from another side having paid
+    for g in gammas:
+        _sweep_problem(name, g)
     for rep in range(repeats):
         for kind in kinds:
             start = time.perf_counter()

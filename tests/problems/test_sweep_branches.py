@@ -79,3 +79,34 @@ def test_tracking_ends_on_the_better_branch_at_every_point(tracked):
     assert all(b <= v * (1 + 1e-6) for b, v in zip(best, better)), (best, better)
     # and every point but the last was won by continuation, not by its (poor) multistart
     assert all(tracked.best[i].task.source != "multistart" for i in range(len(GAMMAS) - 1))
+
+
+@pytest.mark.parametrize("asked, runs", [(None, True), (True, True), (False, False)])
+def test_a_sweeps_warm_solves_compile_unless_told_not_to(monkeypatch, tmp_path, asked, runs):
+    """Continuation solves are many, like a search's: compiled kernels by default (as
+    problems.solve.search_compile says), pure CasADi with --no-compile; one start each."""
+    from fluid_ocp.ocp.search.continuation import Task
+    from fluid_ocp.problems import solve as solve_module
+    from fluid_ocp.problems import sweep
+
+    monkeypatch.delenv("OCP_COMPILE", raising=False)
+    seen = {}
+
+    def fake_solve(spec, guess=None, **kwargs):
+        seen.update(kwargs, guess=guess)
+        raise ValueError("stop here")          # run_task turns it into a failed try
+
+    class Store:
+        def guess(self, path):
+            return f"guess from {path.name}"
+
+    monkeypatch.setattr(solve_module, "solve", fake_solve)
+    warm = Task(1, "gamma_up", 1, origin=0, seed=str(tmp_path / "r00_multistart.json"))
+    t = sweep.run_task(spec_at(1), {"parameters.Gamma": GAMMAS[1]}, warm, tmp_path, False,
+                       {"starts": 16, "compile": asked}, Store())
+    assert not t.success and t.handle == {"error": "stop here"}
+    assert seen["compile"] is runs and seen["starts"] == 1 and seen["guess"] == "guess from r00_multistart.json"
+    seen.clear()
+    sweep.run_task(spec_at(1), {"parameters.Gamma": GAMMAS[1]}, Task(1, "multistart", 0), tmp_path, False,
+                   {"starts": 16, "compile": asked}, Store())
+    assert seen["compile"] is asked and seen["starts"] == 16      # the cold search decides itself

@@ -345,7 +345,8 @@ def search(make_problem: Callable[[], object], make_start, *, mesh=50, config: S
         candidates = screened + hopped        # hop j is candidate len(screened) + j
         values = objectives(candidates)
         groups = cluster(values, config.distinct)
-        heads = _polish_heads(values, cluster(values, config.rel), config)
+        optima = cluster(values, config.rel)      # the record's optima and the polish's heads
+        heads = _polish_heads(values, optima, config)
         polished = _polish(pool, work, candidates, heads, mesh, config, jobs, phase)
     finally:
         pool.close()
@@ -366,7 +367,7 @@ def search(make_problem: Callable[[], object], make_start, *, mesh=50, config: S
         "objectives": [float(r.objective) for r in screened],
         "statuses": [r.status for r in screened],
         "methods": [work.screen.method] * n_screen,
-        "optima": [{"objective": float(values[g[0]]), "count": len(g)} for g in cluster(values, config.rel)],
+        "optima": [{"objective": float(values[g[0]]), "count": len(g)} for g in optima],
         "reached_best": sum(1 for i in best_group if i < n_screen),
         **sure,
         "confirmed": bool(winner.success and sure["missed"] <= config.confirm_at),
